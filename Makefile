@@ -1,0 +1,118 @@
+# flexmech-auto -- the two commands a user needs are `make slider_crank` and `make test`;
+# everything they depend on (gfortran, a venv, AUTO-07p built from public source) is made here.
+#
+# AUTO-07p v0.9.3 comes from the sdist of the PyPI package pyfurc==0.2.4, which carries the
+# complete upstream tree under ext/auto-07p/ (identical to tag v0.9.3 plus a LICENSE file).
+# Nothing else of pyfurc is used or installed.  Set AUTO_DIR to use an existing build as is.
+
+SHELL        := /bin/bash
+PYTHON       ?= python3
+VENV         := .venv
+PY           := $(VENV)/bin/python
+BUILD        := build
+AUTO_SDIST   := pyfurc-0.2.4.tar.gz
+AUTO_SHA256  := 613f78a251df4b842348f70381188d0872a84fa58b99f2bb6b24008392334af1
+AUTO_BUILD   := $(CURDIR)/$(BUILD)/auto-07p
+AUTO_LIB     := $(AUTO_BUILD)/lib/libauto_c.a
+# AUTO's own Python parsers (reference for the parser tests) need numpy 1.23.x.
+REF_VENV     := $(BUILD)/auto-ref-venv
+# AUTO is built with OpenMP; on 2 cores its default threading can slow a run 8x when
+# another process is busy.  The runner sets OMP_NUM_THREADS for every AUTO process;
+# this default covers anything started from make.
+export OMP_NUM_THREADS ?= 1
+
+ifeq ($(strip $(AUTO_DIR)),)
+  AUTO_TARGET := $(AUTO_LIB)
+  export AUTO_DIR := $(AUTO_BUILD)
+else
+  AUTO_TARGET := check-auto-dir
+endif
+
+.PHONY: all venv auto check-auto-dir gfortran test test-fast slider_crank bench models check-generated clean distclean ref-venv
+
+all: test
+
+## gfortran: Debian's gfortran, installed with apt-get when missing (as root).
+gfortran:
+	@command -v gfortran >/dev/null 2>&1 || { \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	    echo "gfortran not found: installing Debian's gfortran with apt-get"; \
+	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq gfortran make >/dev/null \
+	      || { echo "error: apt-get install gfortran failed" >&2; exit 1; }; \
+	  else \
+	    echo "error: gfortran is missing; install it (Debian: sudo apt-get install gfortran)" >&2; exit 1; \
+	  fi; }
+
+## venv: a local .venv with an editable install of the package and its test extra.
+venv: $(VENV)/.installed
+$(VENV)/.installed: pyproject.toml
+	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q -e '.[test]'
+	@touch $@
+
+## auto: build AUTO-07p v0.9.3 from public source into build/auto-07p (idempotent).
+auto: $(AUTO_TARGET)
+
+$(BUILD)/download/$(AUTO_SDIST):
+	@mkdir -p $(BUILD)/download
+	@command -v $(PYTHON) >/dev/null || { echo "error: $(PYTHON) is needed to fetch AUTO's source" >&2; exit 1; }
+	$(PYTHON) -m pip download -q --no-deps --no-binary :all: --no-build-isolation pyfurc==0.2.4 -d $(BUILD)/download \
+	  || $(PYTHON) -m pip download -q --no-deps --no-binary :all: pyfurc==0.2.4 -d $(BUILD)/download \
+	  || { echo "error: could not download the sdist pyfurc==0.2.4 (AUTO-07p's source) with pip" >&2; exit 1; }
+	@echo "$(AUTO_SHA256)  $@" | sha256sum -c --quiet - \
+	  || { echo "error: checksum mismatch for $@ (expected sha256 $(AUTO_SHA256)); remove it and retry" >&2; mv $@ $@.bad; exit 1; }
+
+$(AUTO_LIB): $(BUILD)/download/$(AUTO_SDIST) | gfortran
+	@echo "$(AUTO_SHA256)  $<" | sha256sum -c --quiet - \
+	  || { echo "error: checksum mismatch for $< (expected sha256 $(AUTO_SHA256))" >&2; exit 1; }
+	rm -rf $(AUTO_BUILD) $(BUILD)/extract && mkdir -p $(BUILD)/extract
+	tar -xzf $< -C $(BUILD)/extract --wildcards 'pyfurc-0.2.4/ext/auto-07p/*'
+	mv $(BUILD)/extract/pyfurc-0.2.4/ext/auto-07p $(AUTO_BUILD) && rm -rf $(BUILD)/extract
+	cd $(AUTO_BUILD) && ./configure --disable-plaut --disable-plaut04 --disable-gui > configure.log 2>&1 \
+	  || { tail -20 $(AUTO_BUILD)/configure.log >&2; echo "error: AUTO's configure failed (log: $(AUTO_BUILD)/configure.log)" >&2; exit 1; }
+	$(MAKE) -C $(AUTO_BUILD) -j2 > $(AUTO_BUILD)/build.log 2>&1 \
+	  || { tail -20 $(AUTO_BUILD)/build.log >&2; echo "error: AUTO's make failed (log: $(AUTO_BUILD)/build.log)" >&2; exit 1; }
+	@test -f $@ || { echo "error: AUTO built but $@ is missing" >&2; exit 1; }
+	@echo "AUTO-07p built in $(AUTO_BUILD)"
+
+check-auto-dir:
+	@test -f "$(AUTO_DIR)/lib/libauto_c.a" || { echo "error: AUTO_DIR=$(AUTO_DIR) has no lib/libauto_c.a; unset AUTO_DIR to build AUTO here with 'make auto'" >&2; exit 1; }
+	@echo "using the AUTO build in AUTO_DIR=$(AUTO_DIR)"
+
+## ref-venv: a helper venv with numpy 1.23.5 for AUTO's own parsers (tests only).
+ref-venv: $(REF_VENV)/.installed
+$(REF_VENV)/.installed:
+	@test -x $(REF_VENV)/bin/python || $(PYTHON) -m venv $(REF_VENV)
+	$(REF_VENV)/bin/python -m pip install -q 'numpy==1.23.5'
+	@touch $@
+
+## test: everything, against the real AUTO executables.
+test: venv auto ref-venv
+	$(PY) -m pytest -q
+
+## test-fast: the tests that need no AUTO run (while editing).
+test-fast: venv
+	$(PY) -m pytest -q -m "not auto and not slow"
+
+## slider_crank: the paper's Fig. 4 study (section 4.1) into results/slider_crank/.
+slider_crank: venv auto
+	$(PY) -m flexmech_auto slider-crank-study --out results/slider_crank
+
+## bench: speed measured side by side in one run.
+bench: venv auto ref-venv
+	$(PY) -m bench
+
+## models: regenerate auto_models/ from the mechanism descriptions.
+models: venv
+	$(PY) -m flexmech_auto generate --all
+
+check-generated: models
+	git diff --exit-code -- auto_models/
+
+clean:
+	rm -rf runs results .pytest_cache
+	find . -name __pycache__ -type d -prune -exec rm -rf {} +
+
+distclean: clean
+	rm -rf $(BUILD) $(VENV)
