@@ -1,0 +1,68 @@
+"""Imports go one way (STYLE.md section 1): a table of what each layer may import.
+
+mechanisms -> eom -> codegen -> runner -> fortfiles -> analysis -> plotting/cli, with:
+fortfiles imports nothing above it, runner imports nothing from the package, plotting
+never imports codegen or the runner, and nothing imports cli.
+"""
+import ast
+from pathlib import Path
+
+PACKAGE = Path(__file__).resolve().parent.parent / "flexmech_auto"
+
+# layer -> package layers it may import (besides itself)
+ALLOWED = {
+    "mechanisms": set(),
+    "eom": {"mechanisms"},
+    "codegen": {"eom", "mechanisms"},
+    "runner": set(),
+    "fortfiles": set(),
+    "analysis": {"fortfiles"},
+    "physical": set(),
+    "plotting": {"analysis", "fortfiles", "physical"},
+    "pipeline": {"mechanisms", "eom", "codegen", "runner", "fortfiles", "analysis", "physical"},
+    "cli": {"mechanisms", "eom", "codegen", "runner", "fortfiles", "analysis", "physical",
+            "plotting", "pipeline"},
+    "__init__": {"runner", "fortfiles", "mechanisms", "eom", "codegen", "analysis", "pipeline"},
+    "__main__": {"cli"},
+}
+
+
+def _layer(path: Path) -> str:
+    rel = path.relative_to(PACKAGE)
+    return rel.parts[0].removesuffix(".py")
+
+
+def _imported_layers(path: Path) -> set[str]:
+    tree = ast.parse(path.read_text())
+    layer_parts = path.relative_to(PACKAGE).parts
+    found = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom):
+            if node.level == 0:
+                mod = node.module or ""
+                if mod.startswith("flexmech_auto."):
+                    found.add(mod.split(".")[1])
+                continue
+            # relative import: resolve against this module's package
+            base = list(layer_parts[:-1])[: len(layer_parts) - node.level]
+            target = base + (node.module.split(".") if node.module else [])
+            if target:
+                found.add(target[0].removesuffix(".py"))
+            else:  # `from . import x` at the package top
+                found.update(alias.name for alias in node.names)
+        elif isinstance(node, ast.Import):
+            for alias in node.names:
+                if alias.name.startswith("flexmech_auto."):
+                    found.add(alias.name.split(".")[1])
+    return found
+
+
+def test_package_imports_go_one_way():
+    problems = []
+    for path in sorted(PACKAGE.rglob("*.py")):
+        layer = _layer(path)
+        assert layer in ALLOWED, f"{path.relative_to(PACKAGE)}: layer {layer!r} is not in the table"
+        bad = _imported_layers(path) - ALLOWED[layer] - {layer}
+        if bad:
+            problems.append(f"{path.relative_to(PACKAGE)} imports {sorted(bad)}")
+    assert not problems, "\n".join(problems)

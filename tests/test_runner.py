@@ -1,0 +1,105 @@
+"""The runner against the real AUTO: build, cache, run, keep raw output, explain failures.
+
+Smoke model (tests/models/forced_oscillator.c): x'' + 2 zeta x' + x = A cos(Omega t),
+made autonomous with AUTO demo frc's appended oscillator and continued in Omega.
+"""
+import os
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from flexmech_auto.fortfiles import read_fort7
+from flexmech_auto.runner import (
+    AutoBuildError,
+    AutoInstall,
+    AutoNotFoundError,
+    AutoRunError,
+    AutoTimeoutError,
+    build_executable,
+    run_auto,
+)
+
+from .conftest import MODELS
+
+pytestmark = pytest.mark.auto
+
+
+def _exact_amplitude(omega, force=1.0, zeta=0.1):
+    """|H| A with H = 1 / (1 - Omega^2 + 2 i zeta Omega): the steady response amplitude."""
+    return force / np.sqrt((1.0 - omega**2) ** 2 + (2.0 * zeta * omega) ** 2)
+
+
+@pytest.fixture(scope="module")
+def oscillator_run(auto_install, exe_cache, tmp_path_factory):
+    exe = build_executable(MODELS / "forced_oscillator.c", auto_install, exe_cache)
+    return run_auto(exe, MODELS / "c.forced_oscillator", tmp_path_factory.mktemp("fo"), "fo")
+
+
+def test_forced_oscillator_amplitude_matches_exact_response(oscillator_run):
+    # Every continuation point from Omega = 0.5 to 2, through resonance: the AUTO amplitude
+    # (sqrt(2) * L2 norm of x, from PVLS) against |H| A, to 1e-6 relative.
+    (branch,) = read_fort7(oscillator_run.b)
+    omega = branch.column("OMEGA")
+    amplitude = branch.column("AMPLITUDE")
+    assert omega.min() == pytest.approx(0.5) and omega.max() == pytest.approx(2.0)
+    assert len(omega) > 20
+    np.testing.assert_allclose(amplitude, _exact_amplitude(omega), rtol=1e-6)
+    # the user zeros at Omega = 0.8, 1.0, 1.2 are located (TY 4 = UZ) and hit exactly
+    uz = omega[branch.ty == 4]
+    np.testing.assert_allclose(np.sort(uz), [0.8, 1.0, 1.2], rtol=1e-9)
+    np.testing.assert_allclose(branch.column("AMPLITUDE")[branch.ty == 4], _exact_amplitude(uz), rtol=1e-6)
+
+
+def test_forced_oscillator_run_keeps_raw_output_named_like_autos_clui(oscillator_run):
+    for path in (oscillator_run.b, oscillator_run.s, oscillator_run.d):
+        assert path.is_file() and path.stat().st_size > 0
+    assert (oscillator_run.workdir / "c.fo").read_text() == (MODELS / "c.forced_oscillator").read_text()
+    assert "Total Time" in oscillator_run.stdout
+    assert not list(oscillator_run.workdir.glob("fort.*")), "scratch files left behind"
+
+
+def test_build_is_cached_by_source_hash(auto_install, tmp_path):
+    src = tmp_path / "fo.c"
+    shutil.copy(MODELS / "forced_oscillator.c", src)
+    first = build_executable(src, auto_install, tmp_path / "cache")
+    mtime = first.stat().st_mtime_ns
+    assert build_executable(src, auto_install, tmp_path / "cache") == first
+    assert first.stat().st_mtime_ns == mtime  # not rebuilt
+    src.write_text(src.read_text() + "\n/* changed */\n")
+    assert build_executable(src, auto_install, tmp_path / "cache") != first
+
+
+def test_compiler_error_is_quoted(auto_install, tmp_path):
+    bad = tmp_path / "bad.c"
+    bad.write_text('#include "auto_f2c.h"\nint func(void) { return undeclared_name; }\n')
+    with pytest.raises(AutoBuildError, match="undeclared_name"):
+        build_executable(bad, auto_install, tmp_path / "cache")
+
+
+def test_missing_auto_dir_lists_where_it_looked(tmp_path):
+    with pytest.raises(AutoNotFoundError, match="make auto") as info:
+        AutoInstall.locate(tmp_path / "nowhere")
+    assert str(tmp_path / "nowhere") in str(info.value)
+
+
+def test_auto_failure_keeps_output_and_quotes_it(auto_install, exe_cache, tmp_path):
+    # A constants file AUTO cannot read: the run fails and its output is kept, not lost.
+    exe = build_executable(MODELS / "forced_oscillator.c", auto_install, exe_cache)
+    bad = tmp_path / "c.bad"
+    bad.write_text("NDIM = 4, IPS = 2, ICP = ['NO_SUCH_PARAMETER']\n")
+    with pytest.raises(AutoRunError) as info:
+        run_auto(exe, bad, tmp_path / "run", "bad")
+    assert "bad" in str(info.value)
+    assert (tmp_path / "run" / "stdout.bad.failed").is_file()
+
+
+def test_timeout_is_reported(auto_install, exe_cache, tmp_path):
+    exe = build_executable(MODELS / "forced_oscillator.c", auto_install, exe_cache)
+    slow = tmp_path / "c.slow"
+    text = (MODELS / "c.forced_oscillator").read_text()
+    slow.write_text(text.replace("NMX=  200", "NMX=1000000").replace("UZSTOP = {'OMEGA': 2.0}", "")
+                    .replace("DSMAX=  0.05", "DSMAX=  1e-4"))
+    with pytest.raises(AutoTimeoutError, match="exceeded"):
+        run_auto(exe, slow, tmp_path / "run", "slow", timeout=0.5)
