@@ -18,10 +18,11 @@ ALLOWED = {
     "fortfiles": set(),
     "analysis": {"fortfiles"},
     "physical": set(),
+    "reference": set(),
     "plotting": {"analysis", "fortfiles", "physical"},
-    "pipeline": {"mechanisms", "eom", "codegen", "runner", "fortfiles", "analysis", "physical"},
+    "pipeline": {"mechanisms", "eom", "codegen", "runner", "fortfiles", "analysis", "physical", "reference"},
     "cli": {"mechanisms", "eom", "codegen", "runner", "fortfiles", "analysis", "physical",
-            "plotting", "pipeline"},
+            "plotting", "pipeline", "reference", "__init__"},
     "__init__": {"runner", "fortfiles", "mechanisms", "eom", "codegen", "analysis", "pipeline"},
     "__main__": {"cli"},
 }
@@ -48,8 +49,10 @@ def _imported_layers(path: Path) -> set[str]:
             target = base + (node.module.split(".") if node.module else [])
             if target:
                 found.add(target[0].removesuffix(".py"))
-            else:  # `from . import x` at the package top
-                found.update(alias.name for alias in node.names)
+            else:  # `from . import x` at the package top: a module, or a name of __init__
+                for alias in node.names:
+                    is_module = (PACKAGE / alias.name).is_dir() or (PACKAGE / f"{alias.name}.py").is_file()
+                    found.add(alias.name if is_module else "__init__")
         elif isinstance(node, ast.Import):
             for alias in node.names:
                 if alias.name.startswith("flexmech_auto."):

@@ -1,0 +1,195 @@
+"""Resonance curves (amplitude vs crank speed V) from AUTO's periodic-orbit branches.
+
+A `ResonanceCurve` holds every continuation point with its stability and Floquet
+multipliers, and the bifurcations met along the curve in order (paper section 3: a
+multiplier leaving the unit circle through +1 is a fold or jump (LP), through -1 a flip
+or period doubling (PD), a complex pair a torus (TR)).  Pure data from parsed files:
+no AUTO runs here (the pipeline re-runs AUTO where `unlocated_changes` asks it to).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+# AUTO's TY codes of periodic-solution events (AUTO-07p manual, "Output files": fort.7),
+# and the paper's name for each.
+EVENT_CODES = {5: "LP", 6: "BP", 7: "PD", 8: "TR"}
+EVENT_MEANING = {"LP": "fold (jump)", "PD": "flip (period doubling)", "TR": "torus (Neimark-Sacker)", "BP": "branch point"}
+# A periodic orbit of the autonomous extended system always has one multiplier 1 (the
+# phase); the oscillator contributes one near exp(-4 pi) ~ 3.5e-6.  A multiplier counts
+# as the trivial one when it lies this close to 1.
+TRIVIAL_MULTIPLIER_TOL = 1e-4
+
+
+@dataclass(frozen=True)
+class Event:
+    """A bifurcation on a resonance curve.
+
+    Attributes
+    ----------
+    type : str
+        ``LP`` (fold, jump), ``PD`` (flip, period doubling), ``TR`` (torus), ``BP``.
+    V : float
+        Non-dimensional crank speed (eq. 34) where AUTO located it.
+    amplitude : float
+        max |gamma| of the orbit there.
+    multipliers : ndarray of complex
+        AUTO's Floquet multipliers of that orbit (fort.9).
+    index : int
+        Position along the curve (index into the curve's point arrays) of the point.
+    source : str
+        The run that located it (``sweep``, or ``refine-N`` for a re-location).
+    piece : int
+        Which piece of the curve it belongs to (0 when the curve is one piece).
+    """
+
+    type: str
+    V: float
+    amplitude: float
+    multipliers: np.ndarray = field(repr=False)
+    index: int
+    source: str = "sweep"
+    piece: int = 0
+
+    def to_dict(self) -> dict:
+        return {
+            "type": self.type,
+            "V": self.V,
+            "amplitude": self.amplitude,
+            "multipliers": [[float(z.real), float(z.imag)] for z in self.multipliers],
+            "index": self.index,
+            "source": self.source,
+            "piece": self.piece,
+        }
+
+
+@dataclass(frozen=True)
+class StabilityChange:
+    """Stability changes between points i and i+1 with no AUTO event between them
+    (a bifurcation stepped over): the pipeline re-runs this stretch with smaller steps."""
+
+    index: int
+    V: tuple[float, float]
+    kind: str  # which way the critical multiplier left: "LP" (+1), "PD" (-1), "TR" (complex)
+
+
+@dataclass(frozen=True)
+class ResonanceCurve:
+    """Amplitude against crank speed along one continuation, with stability and events.
+
+    Arrays have shape (n_points,), in continuation order.
+
+    Attributes
+    ----------
+    V, amplitude : ndarray of float
+        Non-dimensional crank speed and max |gamma| over the orbit.
+    stable : ndarray of bool
+        From AUTO's sign of PT (negative = stable), i.e. all non-trivial |multipliers| < 1.
+    branch, point : ndarray of int
+        AUTO's BR and |PT| of each point.
+    multipliers : list of ndarray
+        Floquet multipliers of each point (fort.9), complex.
+    events : list of Event
+        In order along the curve.
+    parameters : dict
+        The model's parameter values (the fixed ones).
+    raw : dict
+        Paths of AUTO's raw files behind the curve (name -> Path).
+    """
+
+    model: str
+    parameters: dict
+    V: np.ndarray
+    amplitude: np.ndarray
+    stable: np.ndarray
+    branch: np.ndarray
+    point: np.ndarray
+    multipliers: list = field(repr=False)
+    events: list
+    raw: dict = field(default_factory=dict)
+
+    def events_of(self, kind: str) -> list[Event]:
+        return [e for e in self.events if e.type == kind]
+
+    def with_events(self, events: list[Event]) -> "ResonanceCurve":
+        ordered = sorted(events, key=lambda e: (e.index, e.V))
+        return ResonanceCurve(self.model, self.parameters, self.V, self.amplitude, self.stable,
+                              self.branch, self.point, self.multipliers, ordered, self.raw)
+
+
+def nontrivial_multipliers(multipliers: np.ndarray) -> np.ndarray:
+    """Drop the phase multiplier (the one closest to 1, if within TRIVIAL_MULTIPLIER_TOL)."""
+    m = np.asarray(multipliers, dtype=complex)
+    if m.size == 0:
+        return m
+    k = int(np.argmin(np.abs(m - 1.0)))
+    if abs(m[k] - 1.0) < TRIVIAL_MULTIPLIER_TOL:
+        m = np.delete(m, k)
+    return m
+
+
+def critical_kind(before: np.ndarray, after: np.ndarray) -> str:
+    """Which way a multiplier left (or entered) the unit circle between two points."""
+    a, b = nontrivial_multipliers(before), nontrivial_multipliers(after)
+    if a.size == 0 or b.size == 0:
+        return "unknown"
+    # the multiplier of largest modulus on the unstable side tells the crossing
+    z = (b if np.max(np.abs(b)) >= np.max(np.abs(a)) else a)
+    z = z[int(np.argmax(np.abs(z)))]
+    if abs(z.imag) > 1e-8:
+        return "TR"
+    return "LP" if z.real > 0 else "PD"
+
+
+def resonance_curve(model: str, parameters: dict, branches, diagnostics, continuation: str = "V",
+                    amplitude: str = "AMPLITUDE", source: str = "sweep", raw: dict | None = None) -> ResonanceCurve:
+    """Build a curve from parsed fort.7 branches and fort.9 diagnostics of one run.
+
+    Parameters
+    ----------
+    branches : list of fortfiles Branch
+        ``read_fort7`` of the sweep run (all its branches, concatenated in order).
+    diagnostics : list of fortfiles point diagnostics
+        ``read_fort9`` of the same run; matched to points by (branch, point).
+    """
+    by_point = {(d.branch, d.point): d.multipliers for d in diagnostics}
+    V, amp, stable, br, pt, mult, events = [], [], [], [], [], [], []
+    for b in branches:
+        v_col, a_col = b.column(continuation), b.column(amplitude)
+        for i in range(len(b.pt)):
+            p = abs(int(b.pt[i]))
+            m = by_point.get((abs(int(b.number)), p), np.zeros(0, complex))
+            V.append(v_col[i]); amp.append(a_col[i]); stable.append(b.pt[i] < 0)
+            br.append(abs(int(b.number))); pt.append(p); mult.append(np.asarray(m, complex))
+            code = abs(int(b.ty[i])) % 10
+            if code in EVENT_CODES and int(b.ty[i]) > 0:
+                events.append(Event(EVENT_CODES[code], float(v_col[i]), float(a_col[i]), mult[-1], len(V) - 1, source))
+    return ResonanceCurve(model, dict(parameters), np.array(V, float), np.array(amp, float),
+                          np.array(stable, bool), np.array(br, int), np.array(pt, int), mult, events,
+                          dict(raw or {}))
+
+
+def unlocated_changes(curve: ResonanceCurve) -> list[StabilityChange]:
+    """Stability changes between neighbouring points with no event at either point.
+
+    AUTO flags the first point after a located bifurcation with the new stability, so a
+    change at point i+1 is explained when point i or i+1 is an event.
+    """
+    explained = {e.index for e in curve.events} | {e.index + 1 for e in curve.events}
+    changes = []
+    for i in range(len(curve.V) - 1):
+        if curve.stable[i] != curve.stable[i + 1] and (i + 1) not in explained and i not in explained:
+            kind = critical_kind(curve.multipliers[i], curve.multipliers[i + 1])
+            changes.append(StabilityChange(i, (float(curve.V[i]), float(curve.V[i + 1])), kind))
+    return changes
+
+
+def write_curve_csv(curve: ResonanceCurve, path: Path) -> None:
+    """``curve.csv``: V, amplitude, stable, branch, point (one row per continuation point)."""
+    lines = ["V,amplitude,stable,branch,point"]
+    lines += [f"{v!r},{a!r},{int(s)},{b},{p}" for v, a, s, b, p in
+              zip(curve.V.tolist(), curve.amplitude.tolist(), curve.stable.tolist(), curve.branch.tolist(), curve.point.tolist())]
+    Path(path).write_text("\n".join(lines) + "\n")

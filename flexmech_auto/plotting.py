@@ -1,0 +1,80 @@
+"""Figures like the paper's (matplotlib only).  Takes analysis objects; never runs AUTO,
+never parses files, never generates code.  Every function writes one image atomically."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .analysis.resonance import EVENT_MEANING, ResonanceCurve  # noqa: E402
+
+EVENT_MARKERS = {"LP": ("v", "tab:red"), "PD": ("s", "tab:blue"), "TR": ("D", "tab:green"), "BP": ("x", "k")}
+
+
+def _runs(mask: np.ndarray):
+    """(start, stop) index pairs of runs of equal values, each overlapping the next by one
+    point so that the drawn line has no gaps at a change of stability."""
+    edges = np.flatnonzero(mask[1:] != mask[:-1]) + 1
+    starts = np.r_[0, edges]
+    stops = np.r_[edges, len(mask)]
+    for a, b in zip(starts, stops):
+        yield a, min(b + 1, len(mask)), bool(mask[a])
+
+
+def draw_curve(ax, curve: ResonanceCurve, color, label: str, x_scale: float = 1.0, y_scale: float = 1.0) -> None:
+    """Stable orbits solid, unstable dashed, events marked (paper Fig. 4 style)."""
+    first = True
+    for a, b, stable in _runs(curve.stable):
+        ax.plot(curve.V[a:b] * x_scale, curve.amplitude[a:b] * y_scale, color=color,
+                ls="-" if stable else "--", lw=1.6 if stable else 1.0, label=label if first else None)
+        first = False
+    for e in curve.events:
+        marker, ecolor = EVENT_MARKERS.get(e.type, ("o", "k"))
+        ax.plot(e.V * x_scale, e.amplitude * y_scale, marker=marker, color=ecolor, ms=6, mfc="none", mew=1.5)
+
+
+def _legend_for_events(ax, kinds) -> None:
+    for kind in kinds:
+        marker, color = EVENT_MARKERS[kind]
+        ax.plot([], [], marker=marker, color=color, ls="none", mfc="none", mew=1.5, label=f"{kind}: {EVENT_MEANING[kind]}")
+    ax.plot([], [], color="0.3", ls="-", label="stable period-1")
+    ax.plot([], [], color="0.3", ls="--", lw=1.0, label="unstable period-1")
+
+
+def save_figure(fig, path: Path) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.stem}.tmp{os.getpid()}{path.suffix}")
+    fig.savefig(tmp, dpi=150, bbox_inches="tight")
+    plt.close(fig)
+    os.replace(tmp, path)
+    return path
+
+
+def plot_resonance_curves(curves: list[ResonanceCurve], path: Path, title: str, labels: list[str] | None = None,
+                          beam_limit: float | None = 0.15) -> Path:
+    """Amplitude max|gamma| vs V for several curves on one axes (paper Fig. 4)."""
+    fig, ax = plt.subplots(figsize=(7.5, 5.0))
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for k, curve in enumerate(curves):
+        label = labels[k] if labels else ", ".join(f"{n} = {v:g}" for n, v in curve.parameters.items() if n == "R1")
+        draw_curve(ax, curve, colors[k % len(colors)], label)
+    kinds = sorted({e.type for c in curves for e in c.events}, key=list(EVENT_MARKERS).index)
+    _legend_for_events(ax, kinds)
+    if beam_limit is not None:
+        ax.axhline(beam_limit, color="0.6", lw=0.8, ls=":")
+        ax.text(ax.get_xlim()[0], beam_limit, " beam-theory limit (paper: amplitudes > 0.15)", va="bottom",
+                fontsize=7, color="0.4")
+    ax.set_xlabel("non-dimensional crank speed V  (crank speed / first natural frequency)")
+    ax.set_ylabel(r"amplitude  max$|\gamma|$  (mid-span deflection / L)")
+    ax.set_title(title)
+    ax.set_ylim(bottom=0)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="upper left")
+    return save_figure(fig, path)
