@@ -1,11 +1,32 @@
-"""The `flexmech` command: argparse glue over the pipeline.  No logic of its own."""
+"""The `flexmech` command: argparse glue over the pipeline.  No logic of its own.
+
+    flexmech info                              the AUTO install in use
+    flexmech generate slider_crank | --all     write auto_models/NAME/
+    flexmech curve slider_crank --set R1=0.04 --set M=2 --V-min 0.1 --V-max 1.35 --out DIR
+    flexmech slider-crank-study --out results/slider_crank     (paper Fig. 4, section 4.1.1)
+"""
 from __future__ import annotations
 
 import argparse
+import os
 import sys
+from pathlib import Path
 
 from . import __version__
 from .runner import AutoError, AutoInstall
+
+
+def _parse_sets(items: list[str]) -> dict[str, float]:
+    values = {}
+    for item in items or []:
+        name, sep, value = item.partition("=")
+        if not sep:
+            raise ValueError(f"--set takes NAME=VALUE, got {item!r}")
+        try:
+            values[name.strip()] = float(value)
+        except ValueError:
+            raise ValueError(f"--set {name.strip()}: {value!r} is not a number") from None
+    return values
 
 
 def _cmd_info(args: argparse.Namespace) -> int:
@@ -15,13 +36,94 @@ def _cmd_info(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_generate(args: argparse.Namespace) -> int:
+    from .codegen.catalog import CATALOG
+    from .codegen.write import write_model
+
+    names = sorted(CATALOG) if args.all else args.models
+    if not names:
+        raise ValueError(f"name a model or pass --all; known models: {', '.join(sorted(CATALOG))}")
+    for name in names:
+        for path in write_model(name, args.root):
+            print(path)
+    return 0
+
+
+def _cmd_curve(args: argparse.Namespace) -> int:
+    from .pipeline import compute_curve
+    from .plotting import plot_resonance_curves
+
+    install = AutoInstall.locate(args.auto_dir)
+    values = _parse_sets(args.set)
+    out = Path(args.out)
+    curve = compute_curve(args.model, values, args.V_min, args.V_max, out, amp_max=args.amp_max, install=install)
+    title = f"{args.model}: " + ", ".join(f"{k} = {v:g}" for k, v in curve.parameters.items())
+    plot_resonance_curves([curve], out / "curve.png", title)
+    for e in curve.events:
+        print(f"{e.type:3s} V = {e.V:.6f}  amplitude = {e.amplitude:.5f}  ({e.source})")
+    print(f"wrote {out / 'curve.csv'}, {out / 'events.json'}, {out / 'curve.png'}; AUTO's files in {out / 'raw'}")
+    return 0
+
+
+def _cmd_slider_crank_study(args: argparse.Namespace) -> int:
+    from .analysis.paper import compare_with_paper, comparison_table
+    from .pipeline import compute_curve
+    from .plotting import plot_resonance_curves
+    from .reference import SLIDER_CRANK_F, SLIDER_CRANK_M2, SLIDER_CRANK_MU1
+
+    install = AutoInstall.locate(args.auto_dir)
+    out = Path(args.out)
+    curves, rows = [], []
+    for R1 in (0.04, 0.08, 0.2):
+        values = {"R1": R1, "M": 2.0, "mu1": SLIDER_CRANK_MU1, "F": SLIDER_CRANK_F}
+        case = out / f"R1_{R1:g}"
+        curve = compute_curve("slider_crank", values, 0.1, 1.35, case, amp_max=0.5, install=install)
+        plot_resonance_curves([curve], case / "curve.png", f"slider-crank, M = 2, mu1 = 0.085, R1 = {R1:g}")
+        curves.append(curve)
+        rows += compare_with_paper(curve, SLIDER_CRANK_M2)
+    fig = plot_resonance_curves(curves, out / "fig4_resonance_curves.png",
+                                "Slider-crank resonance curves, M = 2, mu1 = 0.085 (paper Fig. 4)",
+                                labels=[f"R1 = {c.parameters['R1']:g}" for c in curves])
+    csv, md = comparison_table(rows)
+    for name, text in (("events_vs_paper.csv", csv), ("events_vs_paper.md", md)):
+        tmp = out / f".{name}.tmp{os.getpid()}"
+        tmp.write_text(text)
+        os.replace(tmp, out / name)
+    print(md)
+    print(f"wrote {fig}, {out / 'events_vs_paper.csv'}, {out / 'events_vs_paper.md'}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="flexmech", description=__doc__)
+    parser = argparse.ArgumentParser(prog="flexmech", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--version", action="version", version=f"flexmech-auto {__version__}")
-    parser.add_argument("--auto-dir", default=None, help="an AUTO-07p build to use (default: $AUTO_DIR, then make auto's build)")
+    parser.add_argument("--auto-dir", default=None,
+                        help="an AUTO-07p build to use (default: $AUTO_DIR, then make auto's build)")
     sub = parser.add_subparsers(dest="command", required=True)
-    info = sub.add_parser("info", help="show the AUTO install in use")
-    info.set_defaults(func=_cmd_info)
+
+    p = sub.add_parser("info", help="show the AUTO install in use")
+    p.set_defaults(func=_cmd_info)
+
+    p = sub.add_parser("generate", help="write the generated AUTO model directories")
+    p.add_argument("models", nargs="*")
+    p.add_argument("--all", action="store_true", help="every model of the catalog")
+    p.add_argument("--root", default="auto_models", help="where model directories go (default auto_models)")
+    p.set_defaults(func=_cmd_generate)
+
+    p = sub.add_parser("curve", help="one resonance curve: curve.csv, events.json, curve.png, AUTO's files")
+    p.add_argument("model")
+    p.add_argument("--set", action="append", metavar="NAME=VALUE", help="a model parameter (repeatable)")
+    p.add_argument("--V-min", dest="V_min", type=float, default=0.1)
+    p.add_argument("--V-max", dest="V_max", type=float, default=1.35)
+    p.add_argument("--amp-max", dest="amp_max", type=float, default=0.5,
+                   help="stop where max|gamma| passes this (default 0.5)")
+    p.add_argument("--out", required=True)
+    p.set_defaults(func=_cmd_curve)
+
+    p = sub.add_parser("slider-crank-study", help="the paper's Fig. 4 (section 4.1.1) with a table against the paper")
+    p.add_argument("--out", default="results/slider_crank")
+    p.set_defaults(func=_cmd_slider_crank_study)
     return parser
 
 

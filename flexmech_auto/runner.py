@@ -406,3 +406,92 @@ def _signal_note(returncode: int) -> str:
         except ValueError:
             return f" (killed by signal {-returncode})"
     return ""
+
+
+# getp() lives in AUTO's Fortran library; a FUNC loaded outside AUTO (tests, benchmarks)
+# never calls PVLS, so a stub that returns NaN is enough to link.
+_GETP_STUB = """#include <math.h>
+double getp(const char *code, int ic, const double *u) { (void)code; (void)ic; (void)u; return NAN; }
+"""
+
+
+def build_shared_library(
+    source: str | os.PathLike,
+    cache_dir: str | os.PathLike,
+    *,
+    install: AutoInstall | None = None,
+    extra_sources: Sequence[str | os.PathLike] = (),
+    include_dirs: Sequence[str | os.PathLike] = (),
+    cc: str = "cc",
+) -> Path:
+    """Compile a C user file into a shared library, to call its FUNC outside AUTO (ctypes).
+
+    The header ``auto_f2c.h`` comes from `install` (or, without one, from /usr/include);
+    ``getp`` is stubbed.  Cached like `build_executable`.
+    """
+    source = Path(source).resolve()
+    sources = [source] + [Path(s).resolve() for s in extra_sources]
+    includes = [Path(d).resolve() for d in include_dirs]
+    if install is not None:
+        includes.append(install.include_dir)
+    digest = hashlib.sha256(_GETP_STUB.encode())
+    for s in sources:
+        digest.update(s.name.encode() + b"\0" + s.read_bytes() + b"\0")
+    for d in includes:
+        for h in sorted(d.glob("*.h")):
+            digest.update(h.name.encode() + b"\0" + h.read_bytes() + b"\0")
+    cache = Path(cache_dir).resolve() / f"{source.stem}-so-{digest.hexdigest()[:16]}"
+    lib = cache / f"lib{source.stem}.so"
+    if lib.is_file():
+        return lib
+    tmp = cache.with_name(cache.name + f".tmp{os.getpid()}")
+    shutil.rmtree(tmp, ignore_errors=True)
+    tmp.mkdir(parents=True)
+    stub = tmp / "getp_stub.c"
+    stub.write_text(_GETP_STUB)
+    cmd = [cc, "-O2", "-std=gnu99", "-shared", "-fPIC", *[f"-I{d}" for d in includes],
+           *map(str, sources), str(stub), "-lm", "-o", str(tmp / lib.name)]
+    _run_tool(cmd, tmp, f"building a shared library of {source.name}")
+    try:
+        tmp.rename(cache)
+    except OSError:
+        shutil.rmtree(tmp, ignore_errors=True)
+        if not lib.is_file():
+            raise
+    return lib
+
+
+class NativeFunc:
+    """A model's FUNC called through ctypes: ``f = func(u, par)`` (AUTO's 0-based arrays).
+
+    Parameters
+    ----------
+    library : path
+        From `build_shared_library`.
+    ndim, npar : int
+        State and parameter array lengths.
+    """
+
+    def __init__(self, library: str | os.PathLike, ndim: int, npar: int):
+        import ctypes
+
+        import numpy as np  # only here: the runner itself needs no numpy
+
+        self._np = np
+        self._lib = ctypes.CDLL(str(library))
+        self._func = self._lib.func
+        dbl = ctypes.POINTER(ctypes.c_double)
+        self._func.argtypes = [ctypes.c_int, dbl, ctypes.c_void_p, dbl, ctypes.c_int, dbl, dbl, dbl]  # integer = int (auto_f2c.h)
+        self._func.restype = ctypes.c_int
+        self.ndim, self.npar = ndim, npar
+        self._f = np.zeros(ndim)
+        self._dbl = dbl
+
+    def __call__(self, u, par):
+        np = self._np
+        u = np.ascontiguousarray(u, dtype=float)
+        par = np.ascontiguousarray(par, dtype=float)
+        f = np.empty(self.ndim)
+        self._func(self.ndim, u.ctypes.data_as(self._dbl), None, par.ctypes.data_as(self._dbl), 0,
+                   f.ctypes.data_as(self._dbl), None, None)
+        return f

@@ -16,7 +16,7 @@ ALLOWED = {
     "codegen": {"eom", "mechanisms"},
     "runner": set(),
     "fortfiles": set(),
-    "analysis": {"fortfiles"},
+    "analysis": {"fortfiles", "reference"},
     "physical": set(),
     "reference": set(),
     "plotting": {"analysis", "fortfiles", "physical"},

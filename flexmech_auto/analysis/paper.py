@@ -1,0 +1,47 @@
+"""Computed events next to the paper's: the k-th event of a type along a curve against
+the paper's k-th, with the relative error.  The paper's numbers only ever sit in the
+`paper_V` column."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..reference import PaperEvent
+from .resonance import ResonanceCurve
+
+
+@dataclass(frozen=True)
+class EventComparison:
+    paper: PaperEvent
+    computed_V: float | None     # None: the curve has no such event
+
+    @property
+    def relative_error(self) -> float | None:
+        if self.computed_V is None:
+            return None
+        return abs(self.computed_V - self.paper.V) / abs(self.paper.V)
+
+
+def compare_with_paper(curve: ResonanceCurve, paper_events) -> list[EventComparison]:
+    """For each paper event of this curve's (M, R1), the computed event of the same type
+    and order along the curve."""
+    rows = []
+    for p in paper_events:
+        if abs(curve.parameters.get("R1", float("nan")) - p.R1) > 1e-12 or abs(curve.parameters.get("M", float("nan")) - p.M) > 1e-12:
+            continue
+        same = curve.events_of(p.type)
+        rows.append(EventComparison(p, same[p.order - 1].V if len(same) >= p.order else None))
+    return rows
+
+
+def comparison_table(rows: list[EventComparison]) -> tuple[str, str]:
+    """(CSV text, Markdown text) of the comparison."""
+    csv = ["M,R1,type,order,paper_V,computed_V,relative_error,source"]
+    md = ["| M | R1 | event | paper V | computed V | relative error | paper source |", "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        p = r.paper
+        cv = "" if r.computed_V is None else f"{r.computed_V:.6f}"
+        err = "" if r.relative_error is None else f"{r.relative_error:.2e}"
+        csv.append(f"{p.M:g},{p.R1:g},{p.type},{p.order},{p.V},{cv},{err},\"{p.source}\"")
+        md.append(f"| {p.M:g} | {p.R1:g} | {p.type} #{p.order} | {p.V} | {cv or 'not found'} | {err or '-'} | {p.source} |")
+    return "\n".join(csv) + "\n", "\n".join(md) + "\n"
