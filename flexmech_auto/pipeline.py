@@ -45,6 +45,7 @@ class Model:
     entry: object
     mechanism: object
     layout: object
+    source: Path
     executable: Path
 
 
@@ -75,7 +76,7 @@ def prepare_model(name: str, install: AutoInstall | None = None, cache_dir: Path
         os.replace(tmp, src)
     exe = build_executable(src, install, cache / "exe", extra_sources=[CSRC / s for s in CSRC_SOURCES],
                            include_dirs=[CSRC])
-    model = Model(name, entry, mechanism, layout_of(eom), exe)
+    model = Model(name, entry, mechanism, layout_of(eom), src, exe)
     _MODEL_CACHE[key] = model
     return model
 

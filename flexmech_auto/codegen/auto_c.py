@@ -8,6 +8,7 @@ bytes; the header carries a content hash, never a timestamp.  Only `write.py` to
 from __future__ import annotations
 
 import hashlib
+import re
 from dataclasses import dataclass
 from importlib import resources
 from typing import Mapping
@@ -23,7 +24,7 @@ CRANK_ANGLE = "crank_angle"
 
 
 def _template(name: str) -> str:
-    return resources.files(__package__).joinpath("templates", name).read_text()
+    return resources.files(__package__).joinpath("templates").joinpath(name).read_text()
 
 
 @dataclass(frozen=True)
@@ -62,7 +63,8 @@ def layout_of(eom) -> ModelLayout:
 
 
 def _enum_name(prefix: str, name: str) -> str:
-    return prefix + c_identifier(name).upper()
+    """``U_GAMMA``, ``P_R1``: enum constants are upper case, so no C name can clash."""
+    return prefix + re.sub(r"[^0-9A-Za-z_]", "_", name).upper()
 
 
 class _Names:
@@ -86,7 +88,8 @@ class _Names:
 
 def _cse_block(assignments: list[tuple[str, sp.Expr]], names: _Names, indent: str = "    ",
                zeroed: tuple[str, ...] = ()) -> str:
-    """Common subexpressions ``cse_k`` then ``target = expr;`` lines (deterministic).
+    """Common subexpressions ``cse_k`` then ``target = expr;`` lines (deterministic), in a
+    block scope of their own (targets are array elements declared outside it).
 
     Targets in the arrays named by `zeroed` are already zero: their zero entries are skipped.
     """
@@ -99,7 +102,10 @@ def _cse_block(assignments: list[tuple[str, sp.Expr]], names: _Names, indent: st
     lines = [f"{indent}const double {s} = {printer.doprint(e)};" for s, e in subs]
     lines += [f"{indent}{t} = {printer.doprint(e)};" for t, e in zip(targets, reduced)
               if not (e == 0 and t.split("[")[0] in zeroed)]
-    return "\n".join(lines)
+    if not subs:
+        return "\n".join(lines)
+    inner = "\n".join("    " + line for line in lines)
+    return f"{indent}{{\n{inner}\n{indent}}}"
 
 
 def _used(exprs, symbols) -> list:
@@ -163,14 +169,12 @@ def render_body(eom, spec: ModelSpec) -> str:
     ctx_fill = "\n".join(f"    ctx.{local[s]} = {local[s]};" for s in ctx_syms)
     guess_map = dict(eom.assembly_guess)
     guess = _cse_block([(f"x[{j}]", guess_map[s]) for j, s in enumerate(dep)], names)
-    unpack_dep = "\n".join(f"    const double {local[s]} = q[{_enum_name('Q_', str(s))}];" for s in dep)
 
     phi_q = sp.Matrix(eom.constraint_jacobian)
     phi_u = sp.Matrix(eom.constraint_time_derivative)
     velocity_assign = [(f"Phi_q[{i * n_q + j}]", phi_q[i, j]) for i in range(n_con) for j in range(n_q)]
     velocity_assign += [(f"Phi_u[{i}]", phi_u[i]) for i in range(n_con)]
     velocity_block = "    for (int k = 0; k < N_CON * N_Q; ++k) Phi_q[k] = 0.0;\n" + _cse_block(velocity_assign, names, zeroed=("Phi_q",))
-    unpack_dep_speeds = "\n".join(f"    const double {local[speeds[n_i + j]]} = qd[{_enum_name('Q_', str(s))}];" for j, s in enumerate(dep))
 
     mass = sp.Matrix(eom.mass_matrix)
     forcing = sp.Matrix(eom.forcing)
@@ -180,6 +184,13 @@ def render_body(eom, spec: ModelSpec) -> str:
     system_assign += [(f"b[{n_q + i}]", g[i]) for i in range(n_con)]
     system_block = _cse_block(system_assign, names, zeroed=("A",))
 
+    # named locals only for the dependent coordinates and speeds the later blocks use
+    later = [e for _, e in velocity_assign + system_assign]
+    unpack_dep = "\n".join(f"    const double {local[s]} = q[{_enum_name('Q_', str(s))}];" for s in _used(later, dep))
+    unpack_dep_speeds = "\n".join(
+        f"    const double {local[sd]} = qd[{_enum_name('Q_', str(s))}];"
+        for s, sd in zip(dep, speeds[n_i:]) if sd in set(_used([e for _, e in system_assign], [sd]))
+    )
     step3 = "\n".join(
         f"    f[{_enum_name('U_', layout.state[k])}] = {local[speeds[k]]};\n"
         f"    f[{_enum_name('U_', layout.state[n_i + k])}] = b[{_enum_name('Q_', str(indep[k]))}];   /* {indep[k]}'' */"

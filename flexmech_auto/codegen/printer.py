@@ -46,7 +46,7 @@ class AutoCCodePrinter(C99CodePrinter):
     """
 
     def __init__(self, names: Mapping[sp.Symbol, str]):
-        super().__init__({"standard": "C99"})
+        super().__init__()
         self._names = dict(names)
 
     def _print_Symbol(self, expr):
@@ -62,7 +62,7 @@ class AutoCCodePrinter(C99CodePrinter):
         base, exp = expr.as_base_exp()
         if exp.is_Integer and 2 <= int(exp) <= 4:
             factor = self.parenthesize(base, sp.printing.precedence.PRECEDENCE["Mul"])
-            return "*".join([factor] * int(exp))
+            return "(" + "*".join([factor] * int(exp)) + ")"
         if exp.is_Integer and -4 <= int(exp) <= -1:
             return "1.0/(" + self._print(base ** (-exp)) + ")"
         return super()._print_Pow(expr)

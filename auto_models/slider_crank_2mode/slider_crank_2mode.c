@@ -1,0 +1,337 @@
+/* ==========================================================================
+ * slider_crank_2mode.c -- AUTO-07p user equations for mechanism `slider_crank_2mode`
+ *
+ * GENERATED FILE -- DO NOT EDIT.
+ *   generator    : flexmech_auto 0.1.0, flexmech_auto/codegen/auto_c.py
+ *   model        : flexmech_auto.mechanisms.slider_crank:slider_crank(n_modes=2)
+ *   content hash : sha256:2e95eca7126cf8a2a70db5adba5dc4fd1ab7ee977b6e0d1c159f13d9c993c119  (of everything below this header)
+ *   regenerate   : python -m flexmech_auto generate slider_crank_2mode
+ * ========================================================================== */
+/*
+ * Slider-crank with a flexible connecting rod (Beale & Lee 1996, section 4.1, Fig. 3):
+ * rigid crank R1 = a/L at constant speed, pinned-pinned rod with two bending modes
+ * gamma1, gamma2 (eq. 22 extended to sin(2 pi x/L)), floating frame from the crank pin, foreshortening of the tip,
+ * slider of mass M = Ms/(mbar L) under the force F; the paper's simplified kinetic energy
+ * (eq. 24-25).  Non-dimensional (eq. 34): V = crank speed / first natural frequency of
+ * the pinned-pinned rod, mu1 the modal damping of eq. 35.  Equations (35)-(39).
+ *
+ * Generalized-coordinate partitioning (Beale & Lee 1996, section 3), done in FUNC:
+ *   step 1: from the independent (elastic) coordinates in AUTO's state and the crank
+ *           angle, Newton-Raphson on the loop closure Phi(q, u) = 0 (eq. 5) for the
+ *           dependent coordinates, then their velocities from Phi_q q' = -Phi_u;
+ *   step 2: Gaussian elimination (partial pivoting) of eq. 12/14,
+ *               [ M      -Phi_q^T ] [ q''    ]   [ Q ]
+ *               [ Phi_q   0       ] [ Lambda ] = [ g ],   g = -(Phi_q q')_q q' - 2 Phi_qu q' - Phi_uu (eq. 13);
+ *   step 3: return the independent coordinates' derivatives.
+ * Time is the crank angle u (' = d/du): the drive makes the equations 2 pi-periodic in
+ * u, made autonomous by the oscillator of AUTO demo `frc`,
+ *     xs' = xs + yc - xs (xs^2 + yc^2),   yc' = -xs + yc - yc (xs^2 + yc^2),
+ * whose attracting circle is xs = sin u, yc = cos u; the period PAR(11) is 2 pi.
+ * Storage: the matrices below are row-major (fm_support.h); AUTO's dfdu would be
+ * column-major, but this model uses JAC=0 (AUTO differentiates FUNC numerically).
+ */
+#include <math.h>
+#include <stdio.h>
+#include "auto_f2c.h"
+#include "fm_support.h"   /* csrc/: fm_gauss_solve, fm_newton_constraints */
+
+#ifdef FM_INCLUDE_CSRC
+/* AUTO's own CLUI compiles only this file: slider_crank_2mode.auto defines FM_INCLUDE_CSRC so the
+ * support library is compiled into the same object.  flexmech's runner links csrc/. */
+#include "fm_linalg.c"
+#include "fm_newton.c"
+#endif
+
+#ifndef FM_PI
+#define FM_PI 3.14159265358979323846264338327950288
+#endif
+
+/* State vector u[] (0-based here; AUTO's U(i) is u[i-1]). */
+enum {
+    U_GAMMA1 = 0,             /* U(1) */
+    U_GAMMA2 = 1,             /* U(2) */
+    U_GAMMA1_D = 2,           /* U(3) */
+    U_GAMMA2_D = 3,           /* U(4) */
+    U_XS = 4,                 /* oscillator, sin(crank angle) on its circle */
+    U_YC = 5,                 /* oscillator, cos(crank angle) on its circle */
+    NDIM_MODEL = 6
+};
+
+/* Parameter vector par[] (0-based; AUTO's PAR(i) is par[i-1]). */
+enum {
+    P_R1 = 0,                 /* PAR(1): crank length over rod length */
+    P_V = 1,                  /* PAR(2): crank speed over the rod's first pinned-pinned bending frequency */
+    P_M = 2,                  /* PAR(3): slider mass over rod mass */
+    P_MU1 = 3,                /* PAR(4): modal damping coefficient (per modal mass) */
+    P_F = 4,                  /* PAR(5): gas force on the slider, > 0 compresses the rod */
+    P_AMPLITUDE = 5,          /* PAR(6): output, max |gamma1| over the orbit */
+    P_MAX_GAMMA1 = 6,         /* PAR(7): output, max gamma1 over the orbit */
+    P_MIN_GAMMA1 = 7,         /* PAR(8): output, min gamma1 over the orbit */
+    P_AMP_GAMMA2 = 8,         /* PAR(9): output, max |gamma2| over the orbit */
+    P_MAX_GAMMA2 = 9,         /* PAR(10): output, max gamma2 over the orbit */
+    P_MIN_GAMMA2 = 15,        /* PAR(16): output, min gamma2 over the orbit */
+    P_PERIOD = 10             /* PAR(11): AUTO's slot for the period of a periodic orbit */
+};
+
+/* Generalized coordinates q = (independent, dependent) and multipliers Lambda. */
+enum {
+    Q_GAMMA1 = 0,
+    Q_GAMMA2 = 1,
+    Q_PHI = 2,
+    Q_S = 3,
+    N_Q = 4,           /* generalized coordinates */
+    N_INDEP = 2,       /* independent (elastic) coordinates, carried by AUTO */
+    N_CON = 2,         /* loop-closure constraints = dependent coordinates */
+    N_AUG = N_Q + N_CON    /* size of the eq. 14 system: q'' and Lambda */
+};
+
+/* What the loop-closure Newton needs besides the dependent coordinates. */
+typedef struct {
+    double crank_angle;
+    double gamma1;
+    double gamma2;
+    double R1;
+} AssemblyContext;
+
+/* Phi(q, u) (eq. 5) and its Jacobian with respect to the dependent coordinates,
+ * dPhi/dq_dep (row-major, N_CON x N_CON), at x = the dependent coordinates. */
+static void loop_closure(int m, const double *x, void *context, double *res, double *jac)
+{
+    const AssemblyContext *ctx = (const AssemblyContext *)context;
+    const double crank_angle = ctx->crank_angle;
+    const double gamma1 = ctx->gamma1;
+    const double gamma2 = ctx->gamma2;
+    const double R1 = ctx->R1;
+    const double phi = x[0];
+    const double S = x[1];
+    {
+        const double cse_0 = sin(phi);
+        const double cse_1 = (FM_PI*FM_PI);
+        const double cse_2 = (1.0/4.0)*cse_1*(gamma1*gamma1);
+        const double cse_3 = cse_0*cse_2;
+        const double cse_4 = cse_1*(gamma2*gamma2);
+        const double cse_5 = cse_0*cse_4;
+        const double cse_6 = cos(phi);
+        const double cse_7 = cse_2*cse_6 + cse_4*cse_6 - cse_6;
+        res[0] = R1*sin(crank_angle) + cse_0 - cse_3 - cse_5;
+        res[1] = R1*cos(crank_angle) - R1 + S - cse_7 - 1;
+        jac[0] = -cse_7;
+        jac[1] = 0;
+        jac[2] = -cse_0 + cse_3 + cse_5;
+        jac[3] = 1;
+    }
+    (void)m;
+}
+
+/* Report a failure once, make it visible to AUTO as NaN (AUTO ignores FUNC's return value). */
+static int fail(const char *what, int status, double crank_angle, const double *q_indep, doublereal *f)
+{
+    char detail[160];
+    snprintf(detail, sizeof detail, "%s at crank angle u = %.6g, %s = %.6g",
+             fm_status_name(status), crank_angle, "gamma1", q_indep[0]);
+    fm_report_failure(what, detail);
+    for (int i = 0; i < NDIM_MODEL; ++i) f[i] = NAN;
+    return 1;
+}
+
+int func(integer ndim, const doublereal *u, const integer *icp,
+         const doublereal *par, integer ijac,
+         doublereal *f, doublereal *dfdu, doublereal *dfdp)
+{
+    /* AUTO's state: independent coordinates, their speeds, the oscillator */
+    const double gamma1 = u[U_GAMMA1], gamma1_d = u[U_GAMMA1_D];
+    const double gamma2 = u[U_GAMMA2], gamma2_d = u[U_GAMMA2_D];
+    const double xs = u[U_XS], yc = u[U_YC];
+    const double R1 = par[P_R1];
+    const double V = par[P_V];
+    const double M = par[P_M];
+    const double mu1 = par[P_MU1];
+    const double F = par[P_F];
+    /* crank angle u from the oscillator (xs = sin u, yc = cos u on its circle) */
+    const double crank_angle = atan2(xs, yc);
+    double q[N_Q], qd[N_Q];
+    q[Q_GAMMA1] = gamma1; qd[Q_GAMMA1] = gamma1_d;
+    q[Q_GAMMA2] = gamma2; qd[Q_GAMMA2] = gamma2_d;
+
+    /* ---- step 1a: dependent coordinates by Newton-Raphson on Phi = 0, from the
+     *      rigid mechanism's assembly (gamma = 0) ---- */
+    AssemblyContext ctx;
+    ctx.crank_angle = crank_angle;
+    ctx.gamma1 = gamma1;
+    ctx.gamma2 = gamma2;
+    ctx.R1 = R1;
+    double x[N_CON];
+    {
+        const double cse_0 = sin(crank_angle);
+        x[0] = -asin(R1*cse_0);
+        x[1] = -R1*cos(crank_angle) + R1 - sqrt(-(R1*R1)*(cse_0*cse_0) + 1) + 1;
+    }
+    double work[N_CON * N_CON + N_CON];
+    int ipiv[N_AUG];
+    int status = fm_newton_constraints(N_CON, x, loop_closure, &ctx, work, ipiv, NULL);
+    if (status != FM_OK)
+        return fail("loop-closure Newton-Raphson failed (the mechanism cannot assemble)",
+                    status, crank_angle, q, f);
+    for (int j = 0; j < N_CON; ++j) q[N_INDEP + j] = x[j];
+    const double phi = q[Q_PHI];
+
+    /* ---- step 1b: dependent velocities from Phi_q q' = -Phi_u ---- */
+    double Phi_q[N_CON * N_Q], Phi_u[N_CON];
+    for (int k = 0; k < N_CON * N_Q; ++k) Phi_q[k] = 0.0;
+    {
+        const double cse_0 = (FM_PI*FM_PI);
+        const double cse_1 = sin(phi);
+        const double cse_2 = cse_0*cse_1;
+        const double cse_3 = (1.0/2.0)*gamma1;
+        const double cse_4 = 2*gamma2;
+        const double cse_5 = cos(phi);
+        const double cse_6 = cse_0*(gamma2*gamma2);
+        const double cse_7 = cse_0*cse_5;
+        const double cse_8 = (1.0/4.0)*(gamma1*gamma1);
+        Phi_q[0] = -cse_2*cse_3;
+        Phi_q[1] = -cse_2*cse_4;
+        Phi_q[2] = -cse_5*cse_6 + cse_5 - cse_7*cse_8;
+        Phi_q[4] = -cse_3*cse_7;
+        Phi_q[5] = -cse_4*cse_7;
+        Phi_q[6] = cse_1*cse_6 - cse_1 + cse_2*cse_8;
+        Phi_q[7] = 1;
+        Phi_u[0] = R1*cos(crank_angle);
+        Phi_u[1] = -R1*sin(crank_angle);
+    }
+    double J[N_CON * N_CON], v[N_CON];
+    for (int i = 0; i < N_CON; ++i) {
+        v[i] = -Phi_u[i];
+        for (int k = 0; k < N_INDEP; ++k) v[i] -= Phi_q[i * N_Q + k] * qd[k];
+        for (int j = 0; j < N_CON; ++j) J[i * N_CON + j] = Phi_q[i * N_Q + N_INDEP + j];
+    }
+    status = fm_gauss_solve(N_CON, J, v, ipiv);
+    if (status != FM_OK)
+        return fail("dependent velocities: Phi_q singular (dead point)", status, crank_angle, q, f);
+    for (int j = 0; j < N_CON; ++j) qd[N_INDEP + j] = v[j];
+    const double phi_d = qd[Q_PHI];
+
+    /* ---- step 2: eq. 14 for q'' and Lambda by Gaussian elimination ---- */
+    double A[N_AUG * N_AUG] = {0.0}, b[N_AUG];
+    {
+        const double cse_0 = 1.0/(FM_PI);
+        const double cse_1 = -1.0/2.0*cse_0;
+        const double cse_2 = (gamma1*gamma1);
+        const double cse_3 = (gamma2*gamma2);
+        const double cse_4 = (1.0/2.0)*mu1;
+        const double cse_5 = 1.0/((V*V));
+        const double cse_6 = (phi_d*phi_d);
+        const double cse_7 = phi - crank_angle;
+        const double cse_8 = R1*sin(cse_7);
+        const double cse_9 = 2*cse_0;
+        const double cse_10 = gamma1*gamma1_d*phi_d;
+        const double cse_11 = gamma2*gamma2_d*phi_d;
+        const double cse_12 = sin(phi);
+        const double cse_13 = cse_12*cse_6;
+        const double cse_14 = cos(phi);
+        const double cse_15 = (FM_PI*FM_PI);
+        const double cse_16 = cse_14*cse_15;
+        const double cse_17 = cse_12*cse_15;
+        const double cse_18 = (1.0/2.0)*(gamma1_d*gamma1_d);
+        const double cse_19 = 2*(gamma2_d*gamma2_d);
+        const double cse_20 = 4*cse_11;
+        const double cse_21 = (1.0/4.0)*cse_15*cse_2;
+        const double cse_22 = cse_15*cse_3;
+        const double cse_23 = cse_14*cse_6;
+        A[0] = 1.0/2.0;
+        A[2] = cse_0;
+        A[7] = 1.0/2.0;
+        A[8] = cse_1;
+        A[12] = cse_0;
+        A[13] = cse_1;
+        A[14] = (1.0/2.0)*cse_2 + (1.0/2.0)*cse_3 + 1.0/3.0;
+        A[21] = M;
+        b[0] = -cse_4*gamma1_d - 1.0/2.0*cse_5*gamma1 + (1.0/2.0)*cse_6*gamma1 - cse_8*cse_9;
+        b[1] = -cse_4*gamma2_d - 8*cse_5*gamma2 + (1.0/2.0)*cse_6*gamma2;
+        b[2] = -R1*cse_9*gamma1*cos(cse_7) - cse_10 - cse_11 - 1.0/2.0*cse_8;
+        b[3] = F;
+        b[4] = R1*sin(crank_angle) + cse_10*cse_16 - cse_13*cse_21 - cse_13*cse_22 + cse_13 + cse_16*cse_20 + cse_17*cse_18 + cse_17*cse_19;
+        b[5] = R1*cos(crank_angle) - cse_10*cse_17 + cse_16*cse_18 + cse_16*cse_19 - cse_17*cse_20 - cse_21*cse_23 - cse_22*cse_23 + cse_23;
+    }
+    for (int i = 0; i < N_CON; ++i)
+        for (int j = 0; j < N_Q; ++j) {
+            A[(N_Q + i) * N_AUG + j] = Phi_q[i * N_Q + j];     /* Phi_q q'' = g          */
+            A[j * N_AUG + N_Q + i] = -Phi_q[i * N_Q + j];      /* M q'' - Phi_q^T Lambda */
+        }
+    status = fm_gauss_solve(N_AUG, A, b, ipiv);
+    if (status != FM_OK)
+        return fail("eq. 14 matrix singular", status, crank_angle, q, f);
+
+    /* ---- step 3: the independent derivatives back to AUTO ---- */
+    f[U_GAMMA1] = gamma1_d;
+    f[U_GAMMA1_D] = b[Q_GAMMA1];   /* gamma1'' */
+    f[U_GAMMA2] = gamma2_d;
+    f[U_GAMMA2_D] = b[Q_GAMMA2];   /* gamma2'' */
+    f[U_XS] = xs + yc - xs * (xs * xs + yc * yc);
+    f[U_YC] = -xs + yc - yc * (xs * xs + yc * yc);
+
+    (void)ndim; (void)icp; (void)ijac; (void)dfdu; (void)dfdp;   /* JAC=0 */
+    return 0;
+}
+
+/* Start: gamma1 = gamma2 = 0 is an exact periodic orbit at R1 = 0;
+ * a homotopy in R1 carries it to the requested crank length.
+ * t in [0, 1] is AUTO's scaled time; the crank angle is 2 pi t. */
+int stpnt(integer ndim, doublereal t, doublereal *u, doublereal *par)
+{
+    par[P_R1] = 0.0;
+    par[P_V] = 0.1;
+    par[P_M] = 2.0;
+    par[P_MU1] = 0.085;
+    par[P_F] = 0.0;
+    par[P_PERIOD] = 2.0 * FM_PI;
+    u[U_GAMMA1] = 0.0;
+    u[U_GAMMA2] = 0.0;
+    u[U_GAMMA1_D] = 0.0;
+    u[U_GAMMA2_D] = 0.0;
+    u[U_XS] = sin(2.0 * FM_PI * t);
+    u[U_YC] = cos(2.0 * FM_PI * t);
+    (void)ndim;
+    return 0;
+}
+
+/* Not used: IPS=2 (periodic orbits) supplies the periodicity conditions itself. */
+int bcnd(integer ndim, const doublereal *par, const integer *icp, integer nbc,
+         const doublereal *u0, const doublereal *u1, integer ijac,
+         doublereal *fb, doublereal *dbc)
+{
+    (void)ndim; (void)par; (void)icp; (void)nbc; (void)u0; (void)u1; (void)ijac; (void)fb; (void)dbc;
+    return 0;
+}
+
+/* Not used: no integral conditions beyond AUTO's own phase condition. */
+int icnd(integer ndim, const doublereal *par, const integer *icp, integer nint,
+         const doublereal *u, const doublereal *uold, const doublereal *udot,
+         const doublereal *upold, integer ijac, doublereal *fi, doublereal *dint)
+{
+    (void)ndim; (void)par; (void)icp; (void)nint; (void)u; (void)uold; (void)udot;
+    (void)upold; (void)ijac; (void)fi; (void)dint;
+    return 0;
+}
+
+/* Not used: no optimization problem. */
+int fopt(integer ndim, const doublereal *u, const integer *icp,
+         const doublereal *par, integer ijac, doublereal *fs, doublereal *dfdu,
+         doublereal *dfdp)
+{
+    (void)ndim; (void)u; (void)icp; (void)par; (void)ijac; (void)fs; (void)dfdu; (void)dfdp;
+    return 0;
+}
+
+/* Orbit measures over the mesh (getp takes AUTO's 1-based U index). */
+int pvls(integer ndim, const doublereal *u, doublereal *par)
+{
+    par[P_MAX_GAMMA1] = getp("MAX", U_GAMMA1 + 1, u);
+    par[P_MIN_GAMMA1] = getp("MIN", U_GAMMA1 + 1, u);
+    par[P_MAX_GAMMA2] = getp("MAX", U_GAMMA2 + 1, u);
+    par[P_MIN_GAMMA2] = getp("MIN", U_GAMMA2 + 1, u);
+    par[P_AMPLITUDE] = fmax(par[P_MAX_GAMMA1], -par[P_MIN_GAMMA1]);
+    par[P_AMP_GAMMA2] = fmax(par[P_MAX_GAMMA2], -par[P_MIN_GAMMA2]);
+    (void)ndim;
+    return 0;
+}
+

@@ -1,0 +1,118 @@
+"""Slider-crank with a flexible rod (paper section 4.1.1, M = 2, mu1 = 0.085, F = 0):
+every number the paper reports, computed end to end (energies -> generated C -> AUTO ->
+parsed curves), and the Floquet multipliers against an independent monodromy matrix.
+
+Tolerances: 1e-3 relative on each bifurcation speed (the paper prints 4 digits; source
+named in flexmech_auto.reference next to each number); 1e-4 absolute on multipliers.
+"""
+import json
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from flexmech_auto.analysis.paper import compare_with_paper
+from flexmech_auto.fortfiles import read_fort8, read_fort9
+from flexmech_auto.pipeline import CSRC, CSRC_SOURCES, compute_curve, prepare_model
+from flexmech_auto.reference import SLIDER_CRANK_M2, SLIDER_CRANK_M2_R1_015_ORDER
+from flexmech_auto.runner import NativeFunc, build_shared_library
+
+pytestmark = [pytest.mark.auto, pytest.mark.slow]
+
+R1_CASES = (0.04, 0.08, 0.15, 0.2)
+
+
+@pytest.fixture(scope="module")
+def curves(auto_install, tmp_path_factory):
+    out = tmp_path_factory.mktemp("slider_crank")
+    return {
+        R1: compute_curve("slider_crank", {"R1": R1, "M": 2.0, "mu1": 0.085, "F": 0.0}, 0.1, 1.35,
+                          out / f"R1_{R1:g}", install=auto_install, progress=None)
+        for R1 in R1_CASES
+    }
+
+
+@pytest.mark.parametrize("paper", SLIDER_CRANK_M2, ids=lambda p: f"R1={p.R1:g}-{p.type}{p.order}-{p.V}")
+def test_slider_crank_m2_bifurcation_speed_matches_paper(curves, paper):
+    (row,) = compare_with_paper(curves[paper.R1], [paper])
+    assert row.computed_V is not None, f"no {paper.type} #{paper.order} on the R1 = {paper.R1} curve"
+    assert row.relative_error < 1e-3, f"{paper.source}: computed {row.computed_V:.6f}"
+
+
+def test_slider_crank_m2_r1_015_events_come_in_the_papers_order(curves):
+    # Fig. 5 text: trekking the R1 = 0.15 curve from low to high speed meets J1-J2-P3-P4-J5-J6-P7.
+    # P7 is the period doubling that a coarse step steps over (a complex pair reaching -1
+    # within one step); the pipeline must re-locate it.
+    kinds = tuple(e.type for e in curves[0.15].events if e.type in ("LP", "PD"))
+    assert kinds == SLIDER_CRANK_M2_R1_015_ORDER
+
+
+def test_slider_crank_curve_writes_csv_and_events_json(curves):
+    curve = curves[0.04]
+    out = curve.raw["b.sweep"].parent.parent
+    rows = (out / "curve.csv").read_text().splitlines()
+    assert rows[0] == "V,amplitude,stable,branch,point" and len(rows) == len(curve.V) + 1
+    doc = json.loads((out / "events.json").read_text())
+    assert doc["model"] == "slider_crank" and doc["parameters"]["R1"] == 0.04
+    assert [e["type"] for e in doc["events"]] == [e.type for e in curve.events]
+    for name in ("b.sweep", "s.sweep", "d.sweep"):
+        assert (out / "raw" / name).stat().st_size > 0
+
+
+def test_slider_crank_amplitude_stays_in_range_and_curve_spans_speeds(curves):
+    for curve in curves.values():
+        assert np.all(curve.amplitude <= 0.5 + 1e-6)
+        assert curve.V.min() >= 0.1 - 1e-9 and curve.V.max() <= 1.35 + 1e-9
+
+
+def _monodromy(func, par, state0, u0, ndim):
+    """2x2 monodromy of gamma'' = f(gamma, gamma', u) over one crank turn, by central
+    differences of solve_ivp solutions (rtol 1e-12), with the oscillator on its circle."""
+
+    def rhs(u, y):
+        full = np.array([y[0], y[1], np.sin(u), np.cos(u)])
+        return func(full, par)[:2]
+
+    def flow(y0):
+        sol = solve_ivp(rhs, (u0, u0 + 2 * np.pi), y0, method="DOP853", rtol=1e-12, atol=1e-14)
+        return sol.y[:, -1]
+
+    h = 1e-6
+    cols = []
+    for k in range(2):
+        e = np.zeros(2)
+        e[k] = h
+        cols.append((flow(state0 + e) - flow(state0 - e)) / (2 * h))
+    return np.column_stack(cols)
+
+
+def test_slider_crank_floquet_multipliers_match_scipy_monodromy(curves, auto_install, tmp_path):
+    # Two labelled orbits of the R1 = 0.04 curve, one stable and one unstable: AUTO's two
+    # non-trivial multipliers against the eigenvalues of a monodromy matrix from scipy
+    # time integration of the same (generated, compiled) FUNC.
+    curve = curves[0.04]
+    model = prepare_model("slider_crank", auto_install)
+    lib = build_shared_library(model.source, tmp_path,
+                               install=auto_install, extra_sources=[CSRC / s for s in CSRC_SOURCES],
+                               include_dirs=[CSRC])
+    func = NativeFunc(lib, model.layout.ndim, model.layout.npar)
+    solutions = read_fort8(curve.raw["s.sweep"])
+    diag = {(d.branch, d.point): d.multipliers for d in read_fort9(curve.raw["d.sweep"])}
+    checked = {True: 0, False: 0}
+    for sol in solutions:
+        mult = np.asarray(diag[(abs(sol.branch), abs(sol.point))])
+        nontrivial = mult[(np.abs(mult - 1) > 1e-3) & (np.abs(mult) > 1e-3)]
+        if len(nontrivial) != 2:
+            continue
+        stable = bool(np.all(np.abs(nontrivial) < 1))
+        if checked[stable]:
+            continue
+        u0 = np.arctan2(sol.u[0, 2], sol.u[0, 3])
+        mono = _monodromy(func, np.asarray(sol.par, float), sol.u[0, :2].copy(), u0, model.layout.ndim)
+        eig = np.linalg.eigvals(mono)
+        key = lambda z: (round(z.real, 3), round(z.imag, 3))
+        np.testing.assert_allclose(sorted(eig, key=key), sorted(nontrivial, key=key), atol=1e-4)
+        checked[stable] += 1
+        if all(checked.values()):
+            break
+    assert all(checked.values()), f"found no stable and unstable labelled orbits to check: {checked}"
