@@ -28,16 +28,20 @@ def render_auto_script(name: str, homotopy: str, target: float, continuation: st
 #
 # Run it from this directory with AUTO's own command line interface:
 #     $AUTO_DIR/bin/auto {name}.auto
-# AUTO's CLUI compiles only {name}.c, so the hand-written support library in
-# ../../csrc/ is compiled into it (FM_INCLUDE_CSRC) through the C flags below.
+# AUTO's CLUI compiles {name}.c with its own flags only, and only when {name}.o is
+# missing or older; so the object is compiled here first, with the hand-written support
+# library of ../../csrc/ compiled into it (FM_INCLUDE_CSRC), and the CLUI just links it.
 #==============================================================================
 import os
-here = os.path.dirname(os.path.abspath("{name}.auto"))
-csrc = os.path.normpath(os.path.join(here, "..", "..", "csrc"))
-os.environ["CFLAGS"] = "-I" + csrc + " -DFM_INCLUDE_CSRC"
-os.environ["OMP_NUM_THREADS"] = os.environ.get("OMP_NUM_THREADS", "1")
+import subprocess
 
 pgm = "{name}"
+csrc = os.path.normpath(os.path.join(os.getcwd(), "..", "..", "csrc"))
+include = os.path.join(os.environ["AUTO_DIR"], "include")
+subprocess.check_call(["cc", "-O2", "-std=gnu99", "-I" + include, "-I" + csrc, "-DFM_INCLUDE_CSRC",
+                       "-c", pgm + ".c", "-o", pgm + ".o"])
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
 print("\\n{name}: stage 1: homotopy in {homotopy} from the exact orbit of STPNT to {homotopy} = {target!r}")
 r1 = run(e=pgm, c=pgm)
 print("\\n{name}: stage 2: resonance curve in {continuation}")
