@@ -158,7 +158,10 @@ def _total_derivative(expr, time, coords, speeds, accels):
 
 
 def _tidy(expr):
-    """Deterministic light simplification: expand, then collect equal-argument trig pairs."""
+    """Deterministic light simplification: full expansion (no trigonometric rewriting).
+
+    ``sympy.expand`` gives a canonical sum of products; it cancels the terms that the
+    Lagrange derivatives produce in pairs and never depends on hash order."""
     return sp.expand(expr)
 
 

@@ -3,7 +3,6 @@ equations (35)-(39) of Beale & Lee 1996 as given (clean, with the corrected Lamb
 coefficient of (36)) in the project's reading notes, eq. (13) for the constraint
 acceleration term, and reductions between model variants."""
 
-import hashlib
 import os
 import random
 import subprocess
@@ -111,7 +110,6 @@ def test_slider_crank_gamma_rhs_is_second_derivative_of_constraints(variant):
     lhs = phi_traj.diff(u, 2)
     qdd = sp.Matrix(eom.accelerations)
     rhs = (eom.constraint_jacobian * qdd - eom.gamma_rhs).xreplace(on_traj)
-    # xreplace replaces q before its derivative symbols can clash: all are distinct symbols
     assert (lhs - rhs).applyfunc(sp.expand) == sp.zeros(eom.n_constraints, 1)
     # and Phi_u is the explicit u-derivative: d Phi/du = Phi_q q' + Phi_u
     vel = (eom.constraint_jacobian * sp.Matrix(eom.speeds)

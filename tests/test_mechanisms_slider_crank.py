@@ -13,10 +13,10 @@ from flexmech_auto.mechanisms import Mechanism, Parameter, slider_crank
 u, xi = sp.symbols("u xi")
 R1, V, M, mu1, F = sp.symbols("R1 V M mu1 F")
 # plain symbols standing for the coordinates and speeds (the mechanism uses functions of u)
-g, gd, ph, phd, s_, sd = sp.symbols("g g_d ph ph_d s s_d")
+g, gd, ph, phd, sd = sp.symbols("g g_d ph ph_d s_d")
 
 
-def as_symbols(mech, expr, names=None):
+def as_symbols(mech, expr):
     """Replace q(u) -> symbol, q'(u) -> symbol_d in a mechanism expression."""
     out = {}
     for qf in mech.coordinates:

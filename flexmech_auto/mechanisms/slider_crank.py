@@ -169,7 +169,7 @@ def slider_crank(n_modes: int = 1, foreshortening_kinematics: bool = False) -> M
 
     name = "slider_crank"
     if n_modes > 1:
-        name += f"_{n_modes}modes"
+        name += f"_{n_modes}mode"
     if fs:
         name += "_fskin"
     return Mechanism(
