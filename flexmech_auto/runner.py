@@ -479,10 +479,16 @@ class NativeFunc:
 
         self._np = np
         self._lib = ctypes.CDLL(str(library))
-        self._func = self._lib.func
         dbl = ctypes.POINTER(ctypes.c_double)
-        self._func.argtypes = [ctypes.c_int, dbl, ctypes.c_void_p, dbl, ctypes.c_int, dbl, dbl, dbl]  # integer = int (auto_f2c.h)
-        self._func.restype = ctypes.c_int
+        # auto_f2c.h makes the hooks static and exports them through the struct `user`
+        # (const user_function_list user = { func, stpnt, ... }); FUNC is its first field.
+        # integer is int there.
+        func_t = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_int, dbl, ctypes.c_void_p, dbl, ctypes.c_int, dbl, dbl, dbl)
+
+        class UserFunctionList(ctypes.Structure):
+            _fields_ = [("func", func_t)]
+
+        self._func = UserFunctionList.in_dll(self._lib, "user").func
         self.ndim, self.npar = ndim, npar
         self._f = np.zeros(ndim)
         self._dbl = dbl

@@ -1,0 +1,130 @@
+"""The generated C user files: byte-reproducible, warning-free, and their FUNC equal to an
+independent numpy evaluation of the same equations (paper section 3 steps 1-3)."""
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import scipy.optimize
+import sympy as sp
+
+from flexmech_auto.codegen.auto_c import layout_of
+from flexmech_auto.codegen.catalog import CATALOG, catalog_entry
+from flexmech_auto.codegen.write import render_model_files
+from flexmech_auto.eom import derive_eom
+from flexmech_auto.runner import NativeFunc, build_shared_library
+
+ROOT = Path(__file__).resolve().parents[2]
+CSRC = ROOT / "csrc"
+
+
+@pytest.mark.parametrize("name", sorted(CATALOG))
+def test_committed_auto_models_equal_a_fresh_generation(name):
+    # `make check-generated` in test form: auto_models/NAME/ is exactly what the generator writes.
+    fresh = render_model_files(name)
+    committed = ROOT / "auto_models" / name
+    assert sorted(p.name for p in committed.iterdir()) == sorted(fresh)
+    for fname, text in fresh.items():
+        assert (committed / fname).read_text() == text, f"auto_models/{name}/{fname} is stale: run `make models`"
+
+
+def test_generation_is_deterministic_across_processes():
+    # A fresh interpreter (another hash seed) renders the same bytes.
+    code = "from flexmech_auto.codegen.write import render_model_files as r; import sys; sys.stdout.write(r('slider_crank')['slider_crank.c'])"
+    runs = [subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT,
+                           env={**os.environ, "PYTHONHASHSEED": seed}, check=True).stdout for seed in ("1", "2")]
+    assert runs[0] == runs[1] == render_model_files("slider_crank")["slider_crank.c"]
+
+
+@pytest.mark.parametrize("name", sorted(CATALOG))
+def test_generated_c_compiles_without_warnings(name, auto_install, tmp_path):
+    src = ROOT / "auto_models" / name / f"{name}.c"
+    proc = subprocess.run(["cc", "-std=c99", "-D_POSIX_C_SOURCE=200809L", "-Wall", "-Wextra", "-Wno-missing-field-initializers",
+                           "-O2", "-c", str(src), f"-I{auto_install.include_dir}", f"-I{CSRC}", "-o", str(tmp_path / "m.o")],
+                          capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    assert "warning" not in proc.stderr, proc.stderr
+
+
+class PartitionedReference:
+    """Paper section 3 in numpy, from the same symbolic equations: Newton (scipy) on Phi for
+    the dependent coordinates, their velocities from Phi_q q' = -Phi_u, then eq. 14 by
+    numpy.linalg.solve.  Shares nothing with the generated C but the sympy equations."""
+
+    def __init__(self, eom):
+        self.eom = eom
+        q, qd = list(eom.coordinates), list(eom.speeds)
+        params = [p.symbol for p in eom.parameters]
+        args = [eom.time] + q + qd + params
+        lam = lambda expr: sp.lambdify(args, expr, modules="numpy")
+        self.phi = lam(sp.Matrix(eom.constraints))
+        self.phi_q = lam(sp.Matrix(eom.constraint_jacobian))
+        self.phi_u = lam(sp.Matrix(eom.constraint_time_derivative))
+        self.mass = lam(sp.Matrix(eom.mass_matrix))
+        self.forcing = lam(sp.Matrix(eom.forcing))
+        self.g = lam(sp.Matrix(eom.gamma_rhs))
+        self.n_i, self.n_d = len(eom.independent), len(eom.dependent)
+
+    def accelerations(self, u, q_i, qd_i, params):
+        n_i, n_d = self.n_i, self.n_d
+        zeros = np.zeros(n_i + n_d)
+
+        def args(q, qd):
+            return [u, *q, *qd, *params]
+
+        guess = np.zeros(n_d)
+        def residual(x):
+            return np.asarray(self.phi(*args(np.r_[q_i, x], zeros)), float).ravel()
+        x = scipy.optimize.fsolve(residual, guess, xtol=1e-13)
+        q = np.r_[q_i, x]
+        J = np.asarray(self.phi_q(*args(q, zeros)), float)
+        rhs = -np.asarray(self.phi_u(*args(q, zeros)), float).ravel() - J[:, :n_i] @ qd_i
+        qd = np.r_[qd_i, np.linalg.solve(J[:, n_i:], rhs)]
+        M = np.asarray(self.mass(*args(q, qd)), float)
+        A = np.block([[M, -J.T], [J, np.zeros((n_d, n_d))]])
+        b = np.r_[np.asarray(self.forcing(*args(q, qd)), float).ravel(), np.asarray(self.g(*args(q, qd)), float).ravel()]
+        return np.linalg.solve(A, b)[:n_i]
+
+
+@pytest.mark.parametrize("name", sorted(CATALOG))
+def test_generated_func_equals_independent_numpy_partitioning(name, auto_install, tmp_path):
+    # 50 random states and parameters in the physical range: gamma'' from the compiled
+    # FUNC against PartitionedReference, to 1e-10 relative (absolute 1e-10 near zero).
+    entry = catalog_entry(name)
+    eom = derive_eom(entry.build(**entry.kwargs))
+    layout = layout_of(eom)
+    lib = build_shared_library(ROOT / "auto_models" / name / f"{name}.c", tmp_path, install=auto_install,
+                               extra_sources=[CSRC / "fm_linalg.c", CSRC / "fm_newton.c"], include_dirs=[CSRC])
+    func = NativeFunc(lib, layout.ndim, layout.npar)
+    ref = PartitionedReference(eom)
+    rng = np.random.default_rng(7)
+    n_i = len(eom.independent)
+    for _ in range(50):
+        params = {"R1": rng.uniform(0.01, 0.3), "V": rng.uniform(0.2, 1.5), "M": rng.uniform(0.5, 10),
+                  "mu1": rng.uniform(0, 0.2), "F": rng.uniform(-1, 1)}
+        values = [params[p.name] for p in eom.parameters]
+        crank = rng.uniform(-np.pi, np.pi)
+        q_i, qd_i = rng.uniform(-0.2, 0.2, n_i), rng.uniform(-0.5, 0.5, n_i)
+        par = np.zeros(layout.npar)
+        for (pname, slot) in layout.parameters:
+            par[slot] = params[pname]
+        state = np.r_[q_i, qd_i, np.sin(crank), np.cos(crank)]
+        f = func(state, par)
+        np.testing.assert_allclose(f[:n_i], qd_i, rtol=0, atol=0)
+        np.testing.assert_allclose(f[n_i:2 * n_i], ref.accelerations(crank, q_i, qd_i, values), rtol=1e-10, atol=1e-10)
+        # on its circle the oscillator turns at unit speed: (xs, yc)' = (yc, -xs)
+        np.testing.assert_allclose(f[2 * n_i:], [np.cos(crank), -np.sin(crank)], atol=1e-14)
+
+
+def test_func_reports_a_mechanism_that_cannot_assemble(auto_install, tmp_path):
+    # R1 > 1: at crank angle pi/2 the loop cannot close; FUNC returns NaN, never numbers.
+    layout = layout_of(derive_eom(catalog_entry("slider_crank").build(n_modes=1)))
+    lib = build_shared_library(ROOT / "auto_models" / "slider_crank" / "slider_crank.c", tmp_path, install=auto_install,
+                               extra_sources=[CSRC / "fm_linalg.c", CSRC / "fm_newton.c"], include_dirs=[CSRC])
+    func = NativeFunc(lib, layout.ndim, layout.npar)
+    par = np.zeros(layout.npar)
+    par[layout.parameter_slot("R1")], par[layout.parameter_slot("V")], par[layout.parameter_slot("M")] = 1.5, 0.5, 2.0
+    f = func(np.array([0.0, 0.0, 1.0, 0.0]), par)
+    assert np.all(np.isnan(f))
