@@ -133,13 +133,13 @@ def test_slider_crank_rigid_assembly_guess_closes_the_loop_at_random_crank_angle
 
 
 def test_slider_crank_rejects_crank_longer_than_rod(one_mode):
-    with pytest.raises(ValueError, match=r"R1.*\[0, 1\)"):
+    with pytest.raises(ValueError, match=r"R1.*\(0, 1\)"):
         one_mode.validate({"R1": 1.2})
 
 
 @pytest.mark.parametrize("name, value, range_text", [
     ("V", 0.0, "(0, inf)"), ("M", -1.0, "(0, inf)"), ("mu1", -0.01, "[0, inf)"),
-    ("F", math.nan, "(-inf, inf)"), ("R1", -0.1, "[0, 1)"),
+    ("F", math.nan, "(-inf, inf)"), ("R1", -0.1, "(0, 1)"), ("R1", 0.0, "(0, 1)"),
 ])
 def test_slider_crank_parameter_out_of_range_names_parameter_and_range(one_mode, name,
                                                                          value, range_text):

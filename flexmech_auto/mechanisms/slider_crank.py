@@ -109,8 +109,10 @@ def slider_crank(n_modes: int = 1, foreshortening_kinematics: bool = False) -> M
     xi = sp.Symbol("xi")           # x / L, position along the undeformed rod
     R1, V, M, mu1, F = sp.symbols("R1 V M mu1 F")
     parameters = (
+        # A crank of zero length drives nothing (R1 = 0 is only the homotopy start, set
+        # in STPNT, never asked of a user); one as long as the rod cannot turn.
         Parameter("R1", R1, 0.04, "crank length over rod length", "a / L",
-                  lower=0.0, upper=1.0, lower_inclusive=True),
+                  lower=0.0, upper=1.0),
         Parameter("V", V, 0.5, "crank speed over the rod's first pinned-pinned "
                   "bending frequency", "sqrt(mbar L**4 omega**2 / (pi**4 EI))", lower=0.0),
         Parameter("M", M, 2.0, "slider mass over rod mass", "Ms / (mbar L)", lower=0.0),
