@@ -494,10 +494,20 @@ class NativeFunc:
         self._dbl = dbl
 
     def __call__(self, u, par):
+        """f(u, par), shape (ndim,)."""
+        return self._call(u, par, 0)[0]
+
+    def jacobian(self, u, par):
+        """(f, dfdu) with FUNC's own dfdu (IJAC=1), dfdu[i, j] = df_i/du_j, shape (ndim, ndim)."""
+        return self._call(u, par, 1)
+
+    def _call(self, u, par, ijac):
         np = self._np
         u = np.ascontiguousarray(u, dtype=float)
         par = np.ascontiguousarray(par, dtype=float)
         f = np.empty(self.ndim)
-        self._func(self.ndim, u.ctypes.data_as(self._dbl), None, par.ctypes.data_as(self._dbl), 0,
-                   f.ctypes.data_as(self._dbl), None, None)
-        return f
+        dfdu = np.zeros(self.ndim * self.ndim)   # column-major, as AUTO passes it
+        dfdp = np.zeros(self.ndim * self.npar)
+        self._func(self.ndim, u.ctypes.data_as(self._dbl), None, par.ctypes.data_as(self._dbl), ijac,
+                   f.ctypes.data_as(self._dbl), dfdu.ctypes.data_as(self._dbl), dfdp.ctypes.data_as(self._dbl))
+        return f, dfdu.reshape(self.ndim, self.ndim).T

@@ -4,7 +4,7 @@
  * GENERATED FILE -- DO NOT EDIT.
  *   generator    : flexmech_auto 0.1.0, flexmech_auto/codegen/auto_c.py
  *   model        : flexmech_auto.mechanisms.slider_crank:slider_crank(n_modes=1)
- *   content hash : sha256:afc4580542548b8916c00bbdb4547dd018f3c1a0abd0cbbc96bb44d977c8d300  (of everything below this header)
+ *   content hash : sha256:ee5198f85c30a2bbf2a73ef7ac6ed53c315e10f3418caf1751759751a79fde48  (of everything below this header)
  *   regenerate   : python -m flexmech_auto generate slider_crank
  * ========================================================================== */
 /*
@@ -112,6 +112,117 @@ static void loop_closure(int m, const double *x, void *context, double *res, dou
     (void)m;
 }
 
+/* The configuration where the derivatives of psi = Phi_q q' + Phi_u and of eq. 14's
+ * A and b are taken (dfdu). */
+typedef struct {
+    double q[N_Q], qd[N_Q], crank_angle;
+    double R1;
+    double V;
+    double M;
+    double mu1;
+    double F;
+} Configuration;
+
+/* dpsi = sum over positions v of (d psi / d v) t_v: the change of the velocity
+ * constraint along the tangent (tq, tu) of the positions. */
+static void velocity_constraint_derivative(const Configuration *c, const double *tq, double tu, double *dpsi)
+{
+    const double gamma_ = c->q[Q_GAMMA];
+    const double phi = c->q[Q_PHI];
+    const double gamma_d = c->qd[Q_GAMMA];
+    const double phi_d = c->qd[Q_PHI];
+    const double crank_angle = c->crank_angle;
+    const double R1 = c->R1;
+    const double t_gamma = tq[Q_GAMMA];
+    const double t_phi = tq[Q_PHI];
+    const double t_u = tu;
+    {
+        const double cse_0 = R1*t_u;
+        const double cse_1 = (FM_PI*FM_PI);
+        const double cse_2 = sin(phi);
+        const double cse_3 = cse_1*cse_2;
+        const double cse_4 = (1.0/2.0)*gamma_d;
+        const double cse_5 = cse_3*cse_4;
+        const double cse_6 = cos(phi);
+        const double cse_7 = cse_1*cse_6;
+        const double cse_8 = (1.0/2.0)*gamma_*phi_d;
+        const double cse_9 = cse_4*cse_7;
+        const double cse_10 = (1.0/4.0)*(gamma_*gamma_);
+        dpsi[0] = -cse_0*sin(crank_angle) + t_gamma*(-cse_5 - cse_7*cse_8) + t_phi*(-cse_9*gamma_ + phi_d*(cse_10*cse_3 - cse_2));
+        dpsi[1] = -cse_0*cos(crank_angle) + t_gamma*(cse_3*cse_8 - cse_9) + t_phi*(cse_5*gamma_ + phi_d*(cse_10*cse_7 - cse_6));
+    }
+}
+
+/* dA = (dA/dv) t_v and db = (db/dv) t_v + (db/dv') t_v': eq. 14's matrix and right side
+ * along the tangent (tq, tu, tqd); dA must come zeroed. */
+static void system_derivative(const Configuration *c, const double *tq, double tu, const double *tqd,
+                              double *dA, double *db)
+{
+    const double gamma_ = c->q[Q_GAMMA];
+    const double phi = c->q[Q_PHI];
+    const double gamma_d = c->qd[Q_GAMMA];
+    const double phi_d = c->qd[Q_PHI];
+    const double crank_angle = c->crank_angle;
+    const double R1 = c->R1;
+    const double V = c->V;
+    const double mu1 = c->mu1;
+    const double t_gamma = tq[Q_GAMMA];
+    const double t_phi = tq[Q_PHI];
+    const double t_u = tu;
+    const double t_gamma_d = tqd[Q_GAMMA];
+    const double t_phi_d = tqd[Q_PHI];
+    {
+        const double cse_0 = sin(phi);
+        const double cse_1 = (FM_PI*FM_PI);
+        const double cse_2 = cse_0*cse_1;
+        const double cse_3 = cos(phi);
+        const double cse_4 = cse_1*cse_3;
+        const double cse_5 = (1.0/2.0)*cse_4;
+        const double cse_6 = gamma_*t_phi;
+        const double cse_7 = (1.0/2.0)*cse_2*t_gamma + cse_5*cse_6;
+        const double cse_8 = (1.0/2.0)*cse_2;
+        const double cse_9 = -1.0/2.0*cse_1*cse_3*t_gamma + cse_6*cse_8;
+        const double cse_10 = gamma_*t_gamma;
+        const double cse_11 = cse_10*cse_5;
+        const double cse_12 = (gamma_*gamma_);
+        const double cse_13 = (1.0/4.0)*cse_12;
+        const double cse_14 = -cse_0 + cse_13*cse_2;
+        const double cse_15 = cse_10*cse_8;
+        const double cse_16 = cse_13*cse_4 - cse_3;
+        const double cse_17 = gamma_*t_phi_d;
+        const double cse_18 = (phi_d*phi_d);
+        const double cse_19 = (1.0/2.0)*cse_18;
+        const double cse_20 = phi - crank_angle;
+        const double cse_21 = R1*cos(cse_20);
+        const double cse_22 = 2/FM_PI;
+        const double cse_23 = cse_21*cse_22;
+        const double cse_24 = gamma_*phi_d;
+        const double cse_25 = gamma_d*phi_d;
+        const double cse_26 = R1*cse_22*gamma_*sin(cse_20) - 1.0/2.0*cse_21;
+        const double cse_27 = R1*t_u;
+        const double cse_28 = cse_1*gamma_d;
+        const double cse_29 = cse_0*cse_28;
+        const double cse_30 = cse_19*gamma_;
+        const double cse_31 = cse_12*phi_d;
+        const double cse_32 = cse_2*cse_25;
+        const double cse_33 = (gamma_d*gamma_d);
+        dA[3] = cse_7;
+        dA[4] = -cse_9;
+        dA[6] = cse_10;
+        dA[8] = cse_11 - cse_14*t_phi;
+        dA[9] = -cse_15 - cse_16*t_phi;
+        dA[15] = -cse_7;
+        dA[16] = -cse_11 + cse_14*t_phi;
+        dA[20] = cse_9;
+        dA[21] = cse_15 + cse_16*t_phi;
+        db[0] = cse_17*phi_d - cse_23*t_phi + cse_23*t_u - 1.0/2.0*mu1*t_gamma_d + t_gamma*(cse_19 - (1.0/2.0)/(V*V));
+        db[1] = -cse_17*gamma_d - cse_24*t_gamma_d + cse_26*t_phi - cse_26*t_u + t_gamma*(-cse_23 - cse_25);
+        db[2] = 0;
+        db[3] = cse_27*cos(crank_angle) + t_gamma*(cse_1*cse_3*gamma_d*phi_d - cse_2*cse_30) + t_gamma_d*(cse_24*cse_4 + cse_29) + t_phi*(-cse_1*cse_13*cse_18*cse_3 + (1.0/2.0)*cse_1*cse_3*cse_33 + cse_18*cse_3 - cse_32*gamma_) + t_phi_d*(2*cse_0*phi_d + cse_28*cse_3*gamma_ - cse_31*cse_8);
+        db[4] = -cse_27*sin(crank_angle) + t_gamma*(-cse_30*cse_4 - cse_32) + t_gamma_d*(cse_1*cse_3*gamma_d - cse_2*cse_24) + t_phi*((1.0/4.0)*cse_0*cse_1*cse_12*cse_18 - cse_0*cse_18 - 1.0/2.0*cse_2*cse_33 - cse_25*cse_4*gamma_) + t_phi_d*(-cse_29*gamma_ + 2*cse_3*phi_d - cse_31*cse_5);
+    }
+}
+
 /* Report a failure once, make it visible to AUTO as NaN (AUTO ignores FUNC's return value). */
 static int fail(const char *what, int status, double crank_angle, const double *q_indep, doublereal *f)
 {
@@ -153,8 +264,8 @@ int func(integer ndim, const doublereal *u, const integer *icp,
         x[1] = -R1*cos(crank_angle) + R1 - sqrt(-(R1*R1)*(cse_0*cse_0) + 1) + 1;
     }
     double work[N_CON * N_CON + N_CON];
-    int ipiv[N_AUG];
-    int status = fm_newton_constraints(N_CON, x, loop_closure, &ctx, work, ipiv, NULL);
+    int ipiv_J[N_CON], ipiv_A[N_AUG];
+    int status = fm_newton_constraints(N_CON, x, loop_closure, &ctx, work, ipiv_J, NULL);
     if (status != FM_OK)
         return fail("loop-closure Newton-Raphson failed (the mechanism cannot assemble)",
                     status, crank_angle, q, f);
@@ -186,7 +297,7 @@ int func(integer ndim, const doublereal *u, const integer *icp,
         for (int k = 0; k < N_INDEP; ++k) v[i] -= Phi_q[i * N_Q + k] * qd[k];
         for (int j = 0; j < N_CON; ++j) J[i * N_CON + j] = Phi_q[i * N_Q + N_INDEP + j];
     }
-    status = fm_gauss_solve(N_CON, J, v, ipiv);
+    status = fm_gauss_solve(N_CON, J, v, ipiv_J);   /* J keeps its LU factors for dfdu */
     if (status != FM_OK)
         return fail("dependent velocities: Phi_q singular (dead point)", status, crank_angle, q, f);
     for (int j = 0; j < N_CON; ++j) qd[N_INDEP + j] = v[j];
@@ -227,17 +338,78 @@ int func(integer ndim, const doublereal *u, const integer *icp,
             A[(N_Q + i) * N_AUG + j] = Phi_q[i * N_Q + j];     /* Phi_q q'' = g          */
             A[j * N_AUG + N_Q + i] = -Phi_q[i * N_Q + j];      /* M q'' - Phi_q^T Lambda */
         }
-    status = fm_gauss_solve(N_AUG, A, b, ipiv);
+    status = fm_gauss_solve(N_AUG, A, b, ipiv_A);   /* A keeps its LU factors, b = z = (q'', Lambda) */
     if (status != FM_OK)
         return fail("eq. 14 matrix singular", status, crank_angle, q, f);
 
     /* ---- step 3: the independent derivatives back to AUTO ---- */
     f[U_GAMMA] = gamma_d;
     f[U_GAMMA_D] = b[Q_GAMMA];   /* gamma'' */
-    f[U_XS] = xs + yc - xs * (xs * xs + yc * yc);
-    f[U_YC] = -xs + yc - yc * (xs * xs + yc * yc);
+    const double r2 = xs * xs + yc * yc;
+    f[U_XS] = xs + yc - xs * r2;
+    f[U_YC] = -xs + yc - yc * r2;
+    (void)ndim; (void)icp; (void)dfdp;   /* JAC=-1: AUTO differentiates in the parameters itself */
+    if (ijac == 0)
+        return 0;
 
-    (void)ndim; (void)icp; (void)ijac; (void)dfdu; (void)dfdp;   /* JAC=0 */
+    /* ---- dfdu (column-major: ARRAY2D(dfdu, i, j) = df_i/du_j, as AUTO's fhn.c) ----
+     * Total derivatives through the partition, for each w in (q_indep, q_indep', u):
+     *   dq_dep/dw  = -J^-1 (Phi_q,indep dq_indep/dw + Phi_u du/dw),
+     *   dq_dep'/dw = -J^-1 (dpsi/dw + Phi_q,indep dq_indep'/dw),   psi = Phi_q q' + Phi_u = 0,
+     *   dz/dw      =  A^-1 (db/dw - (dA/dw) z),                    z = (q'', Lambda),
+     * reusing the LU factors of J (step 1b) and A (step 2); the crank angle enters
+     * through u = atan2(xs, yc). */
+    integer dfdu_dim1 = ndim;
+    for (int j = 0; j < NDIM_MODEL; ++j)
+        for (int i = 0; i < NDIM_MODEL; ++i)
+            ARRAY2D(dfdu, i, j) = 0.0;
+    Configuration cfg;
+    for (int k = 0; k < N_Q; ++k) { cfg.q[k] = q[k]; cfg.qd[k] = qd[k]; }
+    cfg.crank_angle = crank_angle;
+    cfg.R1 = R1;
+    cfg.V = V;
+    cfg.M = M;
+    cfg.mu1 = mu1;
+    cfg.F = F;
+    for (int w = 0; w < 2 * N_INDEP + 1; ++w) {
+        double tq[N_Q] = {0.0}, tqd[N_Q] = {0.0}, tu = 0.0, r[N_CON];
+        if (w < N_INDEP) tq[w] = 1.0;
+        else if (w < 2 * N_INDEP) tqd[w - N_INDEP] = 1.0;
+        else tu = 1.0;
+        for (int i = 0; i < N_CON; ++i) {
+            r[i] = -Phi_u[i] * tu;
+            for (int k = 0; k < N_INDEP; ++k) r[i] -= Phi_q[i * N_Q + k] * tq[k];
+        }
+        fm_lu_solve(N_CON, J, ipiv_J, r);
+        for (int j = 0; j < N_CON; ++j) tq[N_INDEP + j] = r[j];
+        velocity_constraint_derivative(&cfg, tq, tu, r);
+        for (int i = 0; i < N_CON; ++i) {
+            r[i] = -r[i];
+            for (int k = 0; k < N_INDEP; ++k) r[i] -= Phi_q[i * N_Q + k] * tqd[k];
+        }
+        fm_lu_solve(N_CON, J, ipiv_J, r);
+        for (int j = 0; j < N_CON; ++j) tqd[N_INDEP + j] = r[j];
+        double dA[N_AUG * N_AUG] = {0.0}, dz[N_AUG];
+        system_derivative(&cfg, tq, tu, tqd, dA, dz);
+        for (int i = 0; i < N_AUG; ++i)
+            for (int j = 0; j < N_AUG; ++j) dz[i] -= dA[i * N_AUG + j] * b[j];
+        fm_lu_solve(N_AUG, A, ipiv_A, dz);
+        for (int k = 0; k < N_INDEP; ++k) {
+            const int row = N_INDEP + k;                        /* the row of q_indep[k]'' */
+            if (w < 2 * N_INDEP) {
+                ARRAY2D(dfdu, row, w) = dz[k];                 /* state order: q_indep, q_indep' */
+            } else {
+                ARRAY2D(dfdu, row, U_XS) = dz[k] * yc / r2;     /* du/dxs =  yc / r2 */
+                ARRAY2D(dfdu, row, U_YC) = -dz[k] * xs / r2;    /* du/dyc = -xs / r2 */
+            }
+        }
+    }
+    for (int k = 0; k < N_INDEP; ++k)
+        ARRAY2D(dfdu, k, N_INDEP + k) = 1.0;                  /* q_indep' */
+    ARRAY2D(dfdu, U_XS, U_XS) = 1.0 - r2 - 2.0 * xs * xs;
+    ARRAY2D(dfdu, U_XS, U_YC) = 1.0 - 2.0 * xs * yc;
+    ARRAY2D(dfdu, U_YC, U_XS) = -1.0 - 2.0 * xs * yc;
+    ARRAY2D(dfdu, U_YC, U_YC) = 1.0 - r2 - 2.0 * yc * yc;
     return 0;
 }
 

@@ -197,6 +197,51 @@ def render_body(eom, spec: ModelSpec) -> str:
         for k in range(n_i)
     )
 
+    # --- dfdu: directional derivatives of psi = Phi_q q' + Phi_u and of eq. 14's A, b --------
+    tangent_q = [sp.Symbol(f"t_{s}") for s in coords]
+    tangent_qd = [sp.Symbol(f"t_{s}") for s in speeds]
+    t_u = sp.Symbol("t_u")
+    positions = list(coords) + [eom.time]
+    t_positions = tangent_q + [t_u]
+    psi = phi_q * sp.Matrix(speeds) + phi_u
+    dpsi = [sum((sp.diff(e, v) * t for v, t in zip(positions, t_positions)), sp.Integer(0)) for e in psi]
+    aug_a = eom.augmented_matrix()
+    aug_b = eom.augmented_rhs()
+    n_aug = n_q + n_con
+    d_a = [sum((sp.diff(aug_a[i, j], v) * t for v, t in zip(positions, t_positions)), sp.Integer(0))
+           for i in range(n_aug) for j in range(n_aug)]
+    d_b = [sum((sp.diff(e, v) * t for v, t in zip(positions + list(speeds), t_positions + tangent_qd)), sp.Integer(0))
+           for e in aug_b]
+    tangent_names = {t: str(t) for t in tangent_q + tangent_qd + [t_u]}
+    names.local.update(tangent_names)
+
+    def unpack_configuration(exprs, with_speed_tangents):
+        used = set().union(*(sp.sympify(e).free_symbols for e in exprs))
+        lines = [f"    const double {local[v]} = c->q[{_enum_name('Q_', str(v))}];" for v in coords if v in used]
+        lines += [f"    const double {local[v]} = c->qd[{_enum_name('Q_', str(q))}];" for q, v in zip(coords, speeds) if v in used]
+        if eom.time in used:
+            lines.append(f"    const double {CRANK_ANGLE} = c->crank_angle;")
+        lines += [f"    const double {local[p.symbol]} = c->{local[p.symbol]};" for p in params if p.symbol in used]
+        lines += [f"    const double t_{v} = tq[{_enum_name('Q_', str(v))}];" for v, t in zip(coords, tangent_q) if t in used]
+        if t_u in used:
+            lines.append("    const double t_u = tu;")
+        else:
+            lines.append("    (void)tu;")
+        if with_speed_tangents:
+            lines += [f"    const double t_{v} = tqd[{_enum_name('Q_', str(q))}];" for q, v, t in zip(coords, speeds, tangent_qd) if t in used]
+        return "\n".join(lines)
+
+    dpsi_body = unpack_configuration(dpsi, False) + "\n" + _cse_block(
+        [(f"dpsi[{i}]", e) for i, e in enumerate(dpsi)], names)
+    dsys_body = unpack_configuration(d_a + d_b, True) + "\n" + _cse_block(
+        [(f"dA[{k}]", e) for k, e in enumerate(d_a)] + [(f"db[{i}]", e) for i, e in enumerate(d_b)],
+        names, zeroed=("dA",))
+    cfg_fields = "\n".join(f"    double {local[p.symbol]};" for p in params)
+    cfg_fill = "\n".join(
+        ["    for (int k = 0; k < N_Q; ++k) { cfg.q[k] = q[k]; cfg.qd[k] = qd[k]; }",
+         "    cfg.crank_angle = crank_angle;"]
+        + [f"    cfg.{local[p.symbol]} = {local[p.symbol]};" for p in params])
+
     # --- STPNT and PVLS --------------------------------------------------------------------
     values = {p.name: float(spec.start.get(p.name, p.default)) for p in params}
     unknown = set(spec.start) - set(values)
@@ -247,6 +292,10 @@ def render_body(eom, spec: ModelSpec) -> str:
         stpnt_par=stpnt_par,
         stpnt_state=stpnt_state,
         pvls_body="\n".join(pvls),
+        cfg_fields=cfg_fields,
+        cfg_fill=cfg_fill,
+        dpsi_body=dpsi_body,
+        dsys_body=dsys_body,
     )
 
 

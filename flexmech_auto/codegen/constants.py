@@ -16,7 +16,9 @@ from .layout import ModelLayout
 # coarse steps): tight tolerances, a mesh of 40 intervals with 4 collocation points.
 PERIODIC_DEFAULTS = dict(
     IPS=2, ILP=1, ISP=2, ISW=1, IPLT=0, NBC=0, NINT=0,
-    NTST=40, NCOL=4, IAD=3, MXBF=0, IID=2, ITMX=8, ITNW=7, NWTN=3, JAC=0,
+    NTST=40, NCOL=4, IAD=3, MXBF=0, IID=2, ITMX=8, ITNW=7, NWTN=3,
+    JAC=-1,   # FUNC gives dfdu analytically (generated); AUTO differences in the parameters
+   
     EPSL=1e-8, EPSU=1e-8, EPSS=1e-6,
 )
 

@@ -46,7 +46,8 @@ class AutoCCodePrinter(C99CodePrinter):
     """
 
     def __init__(self, names: Mapping[sp.Symbol, str]):
-        super().__init__()
+        # no math.h macros (M_2_PI, M_SQRT2 ...): they are POSIX, not C99
+        super().__init__({"math_macros": {}})
         self._names = dict(names)
 
     def _print_Symbol(self, expr):

@@ -128,3 +128,28 @@ def test_func_reports_a_mechanism_that_cannot_assemble(auto_install, tmp_path):
     par[layout.parameter_slot("R1")], par[layout.parameter_slot("V")], par[layout.parameter_slot("M")] = 1.5, 0.5, 2.0
     f = func(np.array([0.0, 0.0, 1.0, 0.0]), par)
     assert np.all(np.isnan(f))
+
+
+@pytest.mark.parametrize("name", sorted(CATALOG))
+def test_generated_analytic_dfdu_matches_central_differences(name, auto_install, tmp_path):
+    # JAC=-1: FUNC's own dfdu (total derivatives through the partition) against central
+    # differences of FUNC, h = 1e-6, at 20 random states off the oscillator's circle too;
+    # the difference is truncation and rounding, < 1e-7 absolute.
+    entry = catalog_entry(name)
+    layout = layout_of(derive_eom(entry.build(**entry.kwargs)))
+    lib = build_shared_library(ROOT / "auto_models" / name / f"{name}.c", tmp_path, install=auto_install,
+                               extra_sources=[CSRC / "fm_linalg.c", CSRC / "fm_newton.c"], include_dirs=[CSRC])
+    func = NativeFunc(lib, layout.ndim, layout.npar)
+    rng = np.random.default_rng(11)
+    n_i = (layout.ndim - 2) // 2
+    for _ in range(20):
+        par = np.zeros(layout.npar)
+        for pname, lo, hi in (("R1", 0.01, 0.3), ("V", 0.2, 1.5), ("M", 0.5, 10), ("mu1", 0, 0.2), ("F", -1, 1)):
+            par[layout.parameter_slot(pname)] = rng.uniform(lo, hi)
+        crank, radius = rng.uniform(-np.pi, np.pi), rng.uniform(0.9, 1.1)
+        state = np.r_[rng.uniform(-0.2, 0.2, n_i), rng.uniform(-0.5, 0.5, n_i), radius * np.sin(crank), radius * np.cos(crank)]
+        f, dfdu = func.jacobian(state, par)
+        np.testing.assert_array_equal(f, func(state, par))
+        h = 1e-6
+        numeric = np.column_stack([(func(state + h * e, par) - func(state - h * e, par)) / (2 * h) for e in np.eye(layout.ndim)])
+        np.testing.assert_allclose(dfdu, numeric, rtol=0, atol=1e-7)
