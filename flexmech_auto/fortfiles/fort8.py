@@ -1,0 +1,407 @@
+"""Parse AUTO fort.8 / s.NAME solution files into `Solution` objects.
+
+Pure text -> data.  Format (src/bvp.f90 WRTBV8, src/ae.f90 WRTSP8; AUTO's own reader is
+src/io.f90 FINDLB/READSOL): every labelled solution is
+
+1. a header line ``(6I6,I8,I6,I8,7I5)``: IBR NTOT ITP LAB NFPR ISW NTPL NAR NROWPR NTST
+   NCOL NPAR, then (AUTO-07p) NPARI NDIM IPS IPRIV (`SolutionHeader`);
+2. NTPL mesh points, each ``t, U(1..NDIM)`` (NAR = NDIM + 1 values) written
+   ``(4X,7ES19.10E3)``: seven values per line, each point on new lines;
+3. only when NTST > 0 and NROWPR counts them ("direction information"): the free
+   parameter indices ICP(1..NFPR) ``(20I5)``, their direction RLDOT(1..NFPR), and the
+   direction U-dot of every mesh point (NDIM values each);
+4. PAR(1..NPAR).
+
+NROWPR, the number of lines after the header, is what AUTO uses to find the next
+solution; every block is checked against it and against the counts above.
+
+Reading is done in bulk: consecutive solutions with the same layout are viewed as one
+strided array of bytes and their numbers decoded at once (`number_format.decode_fields`);
+a solution whose bytes are not in AUTO's fixed layout (CRLF line ends, extra blanks) is
+read line by line instead, with the same results.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+from numpy.lib.stride_tricks import as_strided
+
+from .errors import ParseError, check_text, line_number
+from .labels import PointType, point_type, type_name
+from .number_format import FIELD_WIDTH, FieldError, decode_fields, decode_int_fields, parse_number
+
+VALUES_PER_LINE = 7  # (4X,7ES19.10E3)
+VALUE_INDENT = 4  # the 4X
+INDICES_PER_LINE = 20  # (20I5) for the free-parameter indices
+INDEX_WIDTH = 5
+HEADER_FIELDS_OLD = 12  # AUTO up to 2000: IBR ... NPAR
+HEADER_FIELDS = 16  # AUTO-07p adds NPARI NDIM IPS IPRIV
+
+
+class SolutionHeader(NamedTuple):
+    """The identifying line of a solution in fort.8 (names as in src/bvp.f90 WRTBV8).
+
+    IBR branch, NTOT point number, ITP type code, LAB label, NFPR number of free
+    parameters, ISW, NTPL number of mesh points written, NAR values per mesh point
+    (NDIM + 1), NROWPR lines that follow, NTST mesh intervals, NCOL collocation points,
+    NPAR parameters written; AUTO-07p only (None in older files): NPARI internal
+    parameters at the end of PAR, NDIM the user's dimension, IPS problem type, IPRIV.
+    """
+
+    IBR: int
+    NTOT: int
+    ITP: int
+    LAB: int
+    NFPR: int
+    ISW: int
+    NTPL: int
+    NAR: int
+    NROWPR: int
+    NTST: int
+    NCOL: int
+    NPAR: int
+    NPARI: int | None = None
+    NDIM: int | None = None
+    IPS: int | None = None
+    IPRIV: int | None = None
+
+
+@dataclass(frozen=True, eq=False)
+class Solution:
+    """One labelled solution of a fort.8 file.
+
+    Attributes
+    ----------
+    header : SolutionHeader
+    t : ndarray, shape (NTPL,)
+        Mesh points in AUTO's scaled time, 0..1 (a single 0 for an equilibrium).
+    u : ndarray, shape (NTPL, NDIM)
+        The state at each mesh point (AUTO's U(1..NDIM), 0-based columns here).
+    par : ndarray, shape (NPAR,)
+        PAR(1..NPAR); ``par[i]`` is AUTO's PAR(i+1) (see `parameter`).
+    free : tuple of int
+        The free-parameter indices ICP (1-based, as in AUTO); () if the file has no
+        direction information for this solution.
+    rldot : ndarray, shape (NFPR,), or None
+        Direction of the free parameters along the branch.
+    udot : ndarray, shape (NTPL, NDIM), or None
+        Direction of the state along the branch.
+    line : int
+        1-based line number of the header in the file.
+    """
+
+    header: SolutionHeader
+    t: np.ndarray
+    u: np.ndarray
+    par: np.ndarray
+    free: tuple[int, ...] = ()
+    rldot: np.ndarray | None = None
+    udot: np.ndarray | None = None
+    line: int = 0
+    source: str = field(default="", repr=False)
+
+    @property
+    def branch(self) -> int:
+        """IBR (positive in fort.8, also for periodic branches)."""
+        return self.header.IBR
+
+    @property
+    def point(self) -> int:
+        """NTOT, the point number (fort.7's PT without its stability sign)."""
+        return self.header.NTOT
+
+    @property
+    def ty(self) -> int:
+        """ITP, the type code."""
+        return self.header.ITP
+
+    @property
+    def label(self) -> int:
+        return self.header.LAB
+
+    @property
+    def type_name(self) -> str:
+        return type_name(self.header.ITP)
+
+    @property
+    def point_type(self) -> PointType:
+        return point_type(self.header.ITP)
+
+    @property
+    def ndim(self) -> int:
+        """Number of state components written (NAR - 1)."""
+        return self.header.NAR - 1
+
+    def parameter(self, index: int) -> float:
+        """AUTO's PAR(index), 1-based as in the manual (PAR(11) is the period of a
+        periodic solution)."""
+        if not 1 <= index <= len(self.par):
+            raise IndexError(f"PAR({index}) is not in this solution (NPAR = {len(self.par)})")
+        return float(self.par[index - 1])
+
+
+def read_fort8(path: str | os.PathLike, *, allow_empty: bool = False) -> list[Solution]:
+    """Read a fort.8 / s.NAME file.
+
+    Parameters
+    ----------
+    allow_empty : bool
+        Return [] for an empty file (AUTO writes no solutions for some runs; the runner
+        then keeps an empty s.NAME) instead of raising.
+
+    Raises
+    ------
+    ParseError
+        Naming the file and line: empty or binary file, truncated file or line, a header
+        that is not AUTO's, a block whose size disagrees with its header, a value that is
+        not a number.
+    """
+    return parse_fort8(Path(path).read_bytes(), source=str(path), allow_empty=allow_empty)
+
+
+class _Layout(NamedTuple):
+    """Where everything of one solution block is, in AUTO's fixed layout.
+
+    Sections are (name, offset of the section in the block, number of rows, bytes per
+    row, lines: tuple of (offset in row, count, width, indent)).
+    """
+
+    direction: bool
+    n_lines: int
+    n_bytes: int
+    sections: tuple
+
+
+def _split(n: int, per_line: int) -> list[int]:
+    return [per_line] * (n // per_line) + ([n % per_line] if n % per_line else [])
+
+
+@lru_cache(maxsize=256)
+def _layout(nar: int, ntpl: int, nfpr: int, npar: int, direction: bool) -> _Layout:
+    sections = []
+    offset = 0
+    n_lines = 0
+
+    def add(name: str, rows: int, counts: list[int], width: int, indent: int) -> None:
+        nonlocal offset, n_lines
+        lines, pos = [], 0
+        for c in counts:
+            lines.append((pos, c, width, indent))
+            pos += indent + width * c + 1
+        sections.append((name, offset, rows, pos, tuple(lines)))
+        offset += rows * pos
+        n_lines += rows * len(counts)
+
+    add("ups", ntpl, _split(nar, VALUES_PER_LINE), FIELD_WIDTH, VALUE_INDENT)
+    if direction:
+        add("icp", 1, _split(nfpr, INDICES_PER_LINE), INDEX_WIDTH, 0)
+        add("rldot", 1, _split(nfpr, VALUES_PER_LINE), FIELD_WIDTH, VALUE_INDENT)
+        add("udot", ntpl, _split(nar - 1, VALUES_PER_LINE), FIELD_WIDTH, VALUE_INDENT)
+    add("par", 1, _split(npar, VALUES_PER_LINE), FIELD_WIDTH, VALUE_INDENT)
+    return _Layout(direction, n_lines, offset, tuple(sections))
+
+
+def _has_direction(h: SolutionHeader) -> bool:
+    """AUTO's own test (io.f90 READSOL): direction information is present iff NTST > 0
+    and NROWPR exceeds the line count of mesh and parameters alone."""
+    small = ((h.NAR - 1) // VALUES_PER_LINE + 1) * h.NTPL + (h.NPAR + VALUES_PER_LINE - 1) // VALUES_PER_LINE
+    return h.NTST > 0 and h.NROWPR > small
+
+
+def _parse_header(line: bytes, source: str, line_no: int) -> SolutionHeader:
+    words = line.split()
+    try:
+        ints = [int(w) for w in words]
+    except ValueError:
+        ints = None
+    if ints is None or len(ints) not in (HEADER_FIELDS_OLD, HEADER_FIELDS):
+        raise ParseError(source, line_no,
+                         f"expected a solution header of {HEADER_FIELDS} (or {HEADER_FIELDS_OLD}) integers "
+                         f"IBR NTOT ITP LAB NFPR ISW NTPL NAR NROWPR NTST NCOL NPAR ..., found "
+                         f"{line.decode('utf-8', 'replace').strip()[:80]!r}")
+    h = SolutionHeader(*ints)
+    if h.NTPL < 1 or h.NAR < 1 or h.NPAR < 0 or h.NFPR < 0 or h.NROWPR < 0:
+        raise ParseError(source, line_no, f"impossible counts in solution header: {h}")
+    return h
+
+
+def parse_fort8(data: bytes | str, source: str = "<fort.8>", *, allow_empty: bool = False) -> list[Solution]:
+    """`read_fort8` of in-memory contents."""
+    if isinstance(data, str):
+        data = data.encode()
+    check_text(data, source, allow_empty=allow_empty)
+    if not data or data.isspace():
+        return []
+    origin = np.frombuffer(data, np.uint8)
+    end_of_data = len(data)
+
+    # 1. Walk the headers; each record is (header, layout, start, header length, canonical).
+    records = []
+    pos, line_no = 0, 1
+    while pos < end_of_data:
+        eol = data.find(b"\n", pos)
+        header = _parse_header(data[pos:eol], source, line_no)
+        direction = _has_direction(header)
+        layout = _layout(header.NAR, header.NTPL, header.NFPR, header.NPAR, direction)
+        if layout.n_lines != header.NROWPR:
+            raise ParseError(source, line_no,
+                             f"NROWPR = {header.NROWPR}, but a solution with NTPL = {header.NTPL}, "
+                             f"NDIM = {header.NAR - 1}, NPAR = {header.NPAR}, NFPR = {header.NFPR}"
+                             f"{' and direction information' if direction else ''} takes {layout.n_lines} lines")
+        start = eol + 1
+        end = start + layout.n_bytes
+        # AUTO's fixed layout predicts the block's size; it is taken only if the block then
+        # also holds exactly NROWPR lines (otherwise the lines are counted one by one)
+        canonical = (end <= end_of_data and data[end - 1] == 0x0A
+                     and data.count(b"\n", start, end) == header.NROWPR)
+        if not canonical:
+            end = _end_of_lines(data, start, header.NROWPR, source, line_no, header)
+        records.append((header, layout, pos, start - pos, canonical, line_no, end))
+        line_no += 1 + header.NROWPR
+        pos = end
+
+    # 2. Decode groups of consecutive canonical records with equal layout and header length.
+    solutions: list[Solution] = []
+    i = 0
+    while i < len(records):
+        header, layout, pos, hlen, canonical, first_line, end = records[i]
+        if not canonical:
+            solutions.append(_parse_record_lines(data, records[i], source))
+            i += 1
+            continue
+        j = i + 1
+        size = hlen + layout.n_bytes
+        while (j < len(records) and records[j][4] and records[j][1] == layout and records[j][3] == hlen
+               and records[j][2] == pos + (j - i) * size):
+            j += 1
+        group = records[i:j]
+        try:
+            solutions.extend(_decode_group(origin, data, group, size, source))
+        except _NotCanonical:
+            solutions.extend(_parse_record_lines(data, rec, source) for rec in group)
+        i = j
+    return solutions
+
+
+class _NotCanonical(Exception):
+    """The bytes of a group are not exactly in AUTO's layout (blanks or line ends differ)."""
+
+
+def _end_of_lines(data: bytes, start: int, n: int, source: str, line_no: int, header) -> int:
+    """Offset after `n` lines from `start`; ParseError when the file ends first."""
+    pos = start
+    for k in range(n):
+        eol = data.find(b"\n", pos)
+        if eol < 0:
+            raise ParseError(source, line_no + 1 + k,
+                             f"the file ends inside solution LAB = {header.LAB} (IBR = {header.IBR}, "
+                             f"NTOT = {header.NTOT}): {n - k} of its NROWPR = {n} lines are missing")
+        pos = eol + 1
+    return pos
+
+
+def _decode_group(origin, data, group, size, source) -> list[Solution]:
+    """Decode K records with identical layout, stored at a constant stride `size`."""
+    header0, layout, base, hlen, _, _, _ = group[0]
+    K = len(group)
+    block0 = base + hlen
+    arrays = {}
+    for name, s_off, rows, row_bytes, lines in layout.sections:
+        ncol = sum(c for _, c, _, _ in lines)
+        if name == "icp":
+            out = np.empty((K, ncol), np.int64)
+        else:
+            out = np.empty((K, rows, ncol), np.float64)
+        col = 0
+        for l_off, count, width, indent in lines:
+            at = block0 + s_off + l_off
+            # indentation and end-of-line of every line of this kind
+            if indent:
+                blanks = as_strided(origin[at:], shape=(K, rows, indent), strides=(size, row_bytes, 1))
+                if not np.all(blanks == 0x20):
+                    raise _NotCanonical
+            eol = as_strided(origin[at + indent + width * count:], shape=(K, rows), strides=(size, row_bytes))
+            if not np.all(eol == 0x0A):
+                raise _NotCanonical
+            fields = as_strided(origin[at + indent:], shape=(K, rows, count, width),
+                                strides=(size, row_bytes, width, 1))
+            try:
+                if name == "icp":
+                    out[:, col:col + count] = decode_int_fields(fields[:, 0], origin=origin)
+                else:
+                    out[:, :, col:col + count] = decode_fields(fields, origin=origin)
+            except FieldError as err:
+                raise ParseError(source, line_number(data, err.offset),
+                                 f"{err}: not a number where AUTO writes one") from None
+            col += count
+        out.flags.writeable = False
+        arrays[name] = out
+
+    solutions = []
+    for k, (header, _, _, _, _, line_no, _) in enumerate(group):
+        ups = arrays["ups"][k]
+        udot = rldot = None
+        free: tuple[int, ...] = ()
+        if layout.direction:
+            free = tuple(arrays["icp"][k].tolist())
+            rldot = arrays["rldot"][k, 0]
+            udot = arrays["udot"][k]
+        solutions.append(Solution(header=header, t=ups[:, 0], u=ups[:, 1:], par=arrays["par"][k, 0],
+                                  free=free, rldot=rldot, udot=udot, line=line_no, source=source))
+    return solutions
+
+
+def _parse_record_lines(data: bytes, record, source: str) -> Solution:
+    """One solution read line by line: AUTO's layout up to blanks and line ends.
+
+    Every line must hold exactly the values AUTO puts there, and be at least as long as
+    AUTO writes it (a shorter line was cut, and its last number may have lost digits).
+    """
+    header, layout, pos, hlen, _, line_no, end = record
+    lines = data[pos + hlen:end].split(b"\n")[:-1]
+    arrays = {}
+    k = 0
+    for name, _, rows, _, line_kinds in layout.sections:
+        ncol = sum(c for _, c, _, _ in line_kinds)
+        out = np.empty((rows, ncol), np.int64 if name == "icp" else np.float64)
+        for r in range(rows):
+            col = 0
+            for _, count, width, indent in line_kinds:
+                text = lines[k].rstrip()
+                here = line_no + 1 + k
+                words = text.split()
+                if len(words) != count:
+                    raise ParseError(source, here, f"expected {count} {'indices' if name == 'icp' else 'values'} "
+                                     f"on this line of solution LAB = {header.LAB} ({_SECTION_NAMES[name]}), "
+                                     f"found {len(words)}: a column is missing or extra")
+                if len(text) < indent + width * count:
+                    raise ParseError(source, here, f"line is {len(text)} characters long, AUTO writes "
+                                     f"{indent + width * count}: cut short or edited")
+                for c, w in enumerate(words):
+                    try:
+                        out[r, col + c] = int(w) if name == "icp" else parse_number(w)
+                    except ValueError:
+                        raise ParseError(source, here, f"cannot read {w.decode(errors='replace')!r} as "
+                                         f"{'an integer' if name == 'icp' else 'a number'}") from None
+                col += count
+                k += 1
+        out.flags.writeable = False
+        arrays[name] = out
+    ups = arrays["ups"]
+    free: tuple[int, ...] = ()
+    rldot = udot = None
+    if layout.direction:
+        free = tuple(arrays["icp"][0].tolist())
+        rldot, udot = arrays["rldot"][0], arrays["udot"]
+    return Solution(header=header, t=ups[:, 0], u=ups[:, 1:], par=arrays["par"][0], free=free,
+                    rldot=rldot, udot=udot, line=line_no, source=source)
+
+
+_SECTION_NAMES = {"ups": "mesh point t, U", "icp": "free-parameter indices", "rldot": "parameter direction",
+                  "udot": "state direction", "par": "parameters"}
