@@ -21,7 +21,7 @@ from flexmech_auto.runner import (
     run_auto,
 )
 
-from .conftest import MODELS
+MODELS = Path(__file__).resolve().parent / "models"
 
 pytestmark = pytest.mark.auto
 
@@ -46,10 +46,11 @@ def test_forced_oscillator_amplitude_matches_exact_response(oscillator_run):
     assert omega.min() == pytest.approx(0.5) and omega.max() == pytest.approx(2.0)
     assert len(omega) > 20
     np.testing.assert_allclose(amplitude, _exact_amplitude(omega), rtol=1e-6)
-    # the user zeros at Omega = 0.8, 1.0, 1.2 are located (TY 4 = UZ) and hit exactly
-    uz = omega[branch.ty == 4]
-    np.testing.assert_allclose(np.sort(uz), [0.8, 1.0, 1.2], rtol=1e-9)
-    np.testing.assert_allclose(branch.column("AMPLITUDE")[branch.ty == 4], _exact_amplitude(uz), rtol=1e-6)
+    # the user zeros at Omega = 0.8, 1.0, 1.2 and the stop at 2.0 are located (UZ) and hit exactly
+    is_uz = np.array(branch.type_names) == "UZ"
+    uz = omega[is_uz]
+    np.testing.assert_allclose(np.sort(uz), [0.8, 1.0, 1.2, 2.0], rtol=1e-6)   # located to EPSS
+    np.testing.assert_allclose(amplitude[is_uz], _exact_amplitude(uz), rtol=1e-6)
 
 
 def test_forced_oscillator_run_keeps_raw_output_named_like_autos_clui(oscillator_run):

@@ -14,9 +14,11 @@ from pathlib import Path
 
 import numpy as np
 
-# AUTO's TY codes of periodic-solution events (AUTO-07p manual, "Output files": fort.7),
+from ..fortfiles import PointType, point_type
+
+# AUTO's point types of periodic-solution events (AUTO-07p manual, fort.7 TY codes 5-8),
 # and the paper's name for each.
-EVENT_CODES = {5: "LP", 6: "BP", 7: "PD", 8: "TR"}
+EVENT_TYPES = {PointType.LP_ODE: "LP", PointType.BP_ODE: "BP", PointType.PD: "PD", PointType.TR: "TR"}
 EVENT_MEANING = {"LP": "fold (jump)", "PD": "flip (period doubling)", "TR": "torus (Neimark-Sacker)", "BP": "branch point"}
 # A periodic orbit of the autonomous extended system always has one multiplier 1 (the
 # phase); the oscillator contributes one near exp(-4 pi) ~ 3.5e-6.  A multiplier counts
@@ -164,9 +166,9 @@ def resonance_curve(model: str, parameters: dict, branches, diagnostics, continu
             m = by_point.get((abs(int(b.number)), p), np.zeros(0, complex))
             V.append(v_col[i]); amp.append(a_col[i]); stable.append(b.pt[i] < 0)
             br.append(abs(int(b.number))); pt.append(p); mult.append(np.asarray(m, complex))
-            code = abs(int(b.ty[i])) % 10
-            if code in EVENT_CODES and int(b.ty[i]) > 0:
-                events.append(Event(EVENT_CODES[code], float(v_col[i]), float(a_col[i]), mult[-1], len(V) - 1, source))
+            kind = EVENT_TYPES.get(point_type(int(b.ty[i])))
+            if kind is not None:
+                events.append(Event(kind, float(v_col[i]), float(a_col[i]), mult[-1], len(V) - 1, source))
     return ResonanceCurve(model, dict(parameters), np.array(V, float), np.array(amp, float),
                           np.array(stable, bool), np.array(br, int), np.array(pt, int), mult, events,
                           dict(raw or {}))
