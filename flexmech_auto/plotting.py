@@ -76,5 +76,5 @@ def plot_resonance_curves(curves: list[ResonanceCurve], path: Path, title: str, 
     ax.set_title(title)
     ax.set_ylim(bottom=0)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, loc="upper left")
+    ax.legend(fontsize=8, loc="upper right")
     return save_figure(fig, path)
