@@ -526,6 +526,8 @@ def _unquote(w: str) -> str:
 def _numeric_part(text: str, start: int, values: dict, source: str) -> None:
     """READOLDC: the numeric records from offset `start`."""
     lines = text[start:].split("\n")
+    if lines[-1] == "":  # the end-of-line of the last line
+        lines.pop()
     records = _Records(lines, text.count("\n", 0, start) + 1, source)
 
     def convert(key: str, w: str, line: int):

@@ -102,6 +102,8 @@ DEMO_STAGES: dict[str, tuple[Stage, ...]] = {
     ),
 }
 
+STAGE_NAMES = [s.name for stages in DEMO_STAGES.values() for s in stages]
+
 
 @dataclass(frozen=True)
 class DemoRun:

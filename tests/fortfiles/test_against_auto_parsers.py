@@ -26,13 +26,12 @@ import pytest
 
 from flexmech_auto.fortfiles import read_constants, read_fort7, read_fort8, read_fort9
 
-from .conftest import DEMO_STAGES, ROOT
+from .conftest import ROOT, STAGE_NAMES
 
 pytestmark = pytest.mark.auto
 
 REF_PYTHON = ROOT / "build" / "auto-ref-venv" / "bin" / "python"
 RTOL = 1e-12  # relative agreement required between our numbers and AUTO's parsers'
-STAGES = [s.name for stages in DEMO_STAGES.values() for s in stages]
 
 # Runs inside the reference venv: reads a job list, writes what AUTO's parsers return.
 DUMPER = r'''
@@ -135,7 +134,7 @@ def assert_numbers_equal(ours, theirs, what: str) -> None:
     np.testing.assert_allclose(ours, theirs, rtol=RTOL, atol=0, equal_nan=True, err_msg=what)
 
 
-@pytest.mark.parametrize("stage", STAGES)
+@pytest.mark.parametrize("stage", STAGE_NAMES)
 def test_fort7_every_branch_and_value_equals_parseB(demo_runs, reference, stage):
     run = demo_runs[stage]
     ours = read_fort7(run.b)
@@ -151,7 +150,7 @@ def test_fort7_every_branch_and_value_equals_parseB(demo_runs, reference, stage)
         assert_numbers_equal(b.data, ref["data"], what)
 
 
-@pytest.mark.parametrize("stage", STAGES)
+@pytest.mark.parametrize("stage", STAGE_NAMES)
 def test_fort8_every_solution_field_equals_parseS(demo_runs, reference, stage):
     run = demo_runs[stage]
     ours = read_fort8(run.s, allow_empty=True)
@@ -170,7 +169,7 @@ def test_fort8_every_solution_field_equals_parseS(demo_runs, reference, stage):
             assert_numbers_equal(sol.udot, ref["udot"], what + " UDOT")
 
 
-@pytest.mark.parametrize("stage", STAGES)
+@pytest.mark.parametrize("stage", STAGE_NAMES)
 def test_fort9_every_point_and_eigenvalue_equals_parseD(demo_runs, reference, stage):
     # parseD cuts the file into pieces at the '=====' bars and lists every eigenvalue and
     # multiplier of a piece; its label is that of the first point summary in the piece.
@@ -199,7 +198,7 @@ def test_fort9_every_point_and_eigenvalue_equals_parseD(demo_runs, reference, st
     assert seen == len(ours), f"{run.d}: {len(ours) - seen} of our points are in no piece of parseD's"
 
 
-@pytest.mark.parametrize("stage", STAGES)
+@pytest.mark.parametrize("stage", STAGE_NAMES)
 def test_stage_constants_equal_parseC(demo_runs, reference, stage):
     # the stage files are written by our write_constants, so this also checks the writer
     run = demo_runs[stage]
