@@ -65,6 +65,43 @@ def _cmd_curve(args: argparse.Namespace) -> int:
     return 0
 
 
+def _parse_range(text: str, default_step: float = 0.01) -> list[float]:
+    """``a:b`` (step 0.01) or ``a:b:step`` -> the grid a, a + step, ..., b."""
+    parts = text.split(":")
+    try:
+        nums = [float(x) for x in parts]
+    except ValueError:
+        raise ValueError(f"--R1 takes a:b or a:b:step, got {text!r}") from None
+    if len(nums) not in (2, 3) or nums[1] <= nums[0] or (len(nums) == 3 and nums[2] <= 0):
+        raise ValueError(f"--R1 takes a:b or a:b:step with a < b and step > 0, got {text!r}")
+    step = nums[2] if len(nums) == 3 else default_step
+    n = int(round((nums[1] - nums[0]) / step)) + 1
+    return [round(nums[0] + k * step, 10) for k in range(n)]
+
+
+def _cmd_boundaries(args: argparse.Namespace) -> int:
+    from .analysis.boundaries import unstable_zones
+    from .pipeline import compute_boundaries
+    from .plotting import plot_boundaries
+
+    install = AutoInstall.locate(args.auto_dir)
+    values = _parse_sets(args.set)
+    grid = _parse_range(args.R1)
+    out = Path(args.out)
+    result = compute_boundaries(args.model, values, grid, args.V_min, args.V_max, out, amp_max=args.amp_max,
+                                workers=args.workers, install=install, scheduler=args.scheduler)
+    zones = [z for c in result.curves for z in unstable_zones(c)]
+    title = f"{args.model}: instability zones, " + ", ".join(f"{k} = {v:g}" for k, v in values.items())
+    plot_boundaries(result, zones, out / "boundaries.png", title, label_R1=args.label_R1)
+    failed = [c for c in result.cases if c.status == "failed"]
+    print(f"{len(result.points)} sweep events, {len(result.loci)} loci; wrote {out / 'loci.csv'}, "
+          f"{out / 'sweep_events.csv'}, {out / 'boundaries.png'}")
+    if failed:
+        print(f"{len(failed)} cases failed: " + "; ".join(f"R1 = {c.R1:g}: {c.message}" for c in failed), file=sys.stderr)
+        return 1
+    return 0
+
+
 def _cmd_slider_crank_study(args: argparse.Namespace) -> int:
     from .analysis.paper import compare_with_paper, comparison_table
     from .pipeline import compute_curve
@@ -120,6 +157,19 @@ def build_parser() -> argparse.ArgumentParser:
                    help="stop where max|gamma| passes this (default 0.5)")
     p.add_argument("--out", required=True)
     p.set_defaults(func=_cmd_curve)
+
+    p = sub.add_parser("boundaries", help="R1-V stability boundaries: a sweep and AUTO loci (paper Fig. 5)")
+    p.add_argument("model")
+    p.add_argument("--set", action="append", metavar="NAME=VALUE", help="a model parameter (repeatable)")
+    p.add_argument("--R1", default="0.01:0.25", help="crank lengths a:b (step 0.01) or a:b:step")
+    p.add_argument("--V-min", dest="V_min", type=float, default=0.2)
+    p.add_argument("--V-max", dest="V_max", type=float, default=1.4)
+    p.add_argument("--amp-max", dest="amp_max", type=float, default=0.5)
+    p.add_argument("--workers", type=int, default=None, help="parallel AUTO runs (default: the number of cores)")
+    p.add_argument("--scheduler", default=None, help="a dask.distributed scheduler address (optional extra 'dask')")
+    p.add_argument("--label-R1", dest="label_R1", type=float, default=0.15, help="label the events of this curve")
+    p.add_argument("--out", required=True)
+    p.set_defaults(func=_cmd_boundaries)
 
     p = sub.add_parser("slider-crank-study", help="the paper's Fig. 4 (section 4.1.1) with a table against the paper")
     p.add_argument("--out", default="results/slider_crank")

@@ -12,9 +12,12 @@ from __future__ import annotations
 import json
 import os
 import sys
+import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
+
+import numpy as np
 
 from .analysis.resonance import Event, ResonanceCurve, resonance_curve, unlocated_changes, write_curve_csv
 from .codegen.auto_c import layout_of, render_c
@@ -149,7 +152,8 @@ def compute_curve(
 
     if refine:
         curve = _relocate_stepped_over(model, curve, c2, r2, raw, say)
-    write_curve_outputs(curve, out)
+    write_curve_outputs(curve, out, request=_request(params, V_min, V_max, amp_max),
+                        continuation=cont, amplitude=layout.amplitude_name)
     return curve
 
 
@@ -191,15 +195,17 @@ def _relocate_stepped_over(model: Model, curve: ResonanceCurve, c2, sweep_run, r
                 break
         if found:
             for e in found:
-                events.append(Event(e.type, e.V, e.amplitude, e.multipliers, change.index, e.source, e.piece))
+                events.append(Event(e.type, e.V, e.amplitude, e.multipliers, change.index, e.source, e.piece, e.label))
             say(f"[{model.name}]   located: " + ", ".join(f"{e.type} at {e.V:.6g}" for e in found))
         else:
             say(f"[{model.name}]   not located after {REFINE_ROUNDS} refinements; kept as an unresolved change")
     return curve.with_events(events)
 
 
-def write_curve_outputs(curve: ResonanceCurve, out: Path) -> None:
-    """``curve.csv`` and ``events.json`` in `out`, each written atomically."""
+def write_curve_outputs(curve: ResonanceCurve, out: Path, request: dict | None = None,
+                        continuation: str = "V", amplitude: str = "AMPLITUDE") -> None:
+    """``curve.csv`` and ``events.json`` in `out`, each written atomically (events.json
+    last: its presence, with the same `request`, marks the case finished)."""
     out.mkdir(parents=True, exist_ok=True)
     tmp = out / f".curve.csv.tmp{os.getpid()}"
     write_curve_csv(curve, tmp)
@@ -214,7 +220,249 @@ def write_curve_outputs(curve: ResonanceCurve, out: Path) -> None:
             if not any(e.index == c.index for e in curve.events)
         ],
         "raw": {k: os.path.relpath(v, out) for k, v in curve.raw.items()},
+        "continuation": continuation,
+        "amplitude": amplitude,
+        "request": request,
     }
     tmp = out / f".events.json.tmp{os.getpid()}"
     tmp.write_text(json.dumps(doc, indent=2) + "\n")
     os.replace(tmp, out / "events.json")
+
+
+# ---------------------------------------------------------------------------------------
+# Finished cases on disk, parallel sweeps over R1, and loci (paper Fig. 5)
+# ---------------------------------------------------------------------------------------
+
+def load_curve(out: str | os.PathLike) -> ResonanceCurve:
+    """A finished curve back from its directory (events.json is written last)."""
+    out = Path(out)
+    doc = json.loads((out / "events.json").read_text())
+    raw = {k: (out / v).resolve() for k, v in doc["raw"].items()}
+    layout_amp = doc.get("amplitude", "AMPLITUDE")
+    cont = doc.get("continuation", "V")
+    curve = resonance_curve(doc["model"], doc["parameters"], read_fort7(raw["b.sweep"]), read_fort9(raw["d.sweep"]),
+                            continuation=cont, amplitude=layout_amp, raw=raw)
+    events = [Event(e["type"], e["V"], e["amplitude"], np.array([complex(*z) for z in e["multipliers"]]),
+                    e["index"], e["source"], e.get("piece", 0), e.get("label", 0)) for e in doc["events"]]
+    return curve.with_events(events)
+
+
+def _finished(out: Path, request: dict) -> bool:
+    try:
+        return json.loads((out / "events.json").read_text()).get("request") == request
+    except (OSError, ValueError):
+        return False
+
+
+@dataclass(frozen=True)
+class SweepCase:
+    """One curve of a sweep: its R1, directory, and what happened."""
+
+    R1: float
+    out: Path
+    status: str            # "computed", "resumed" or "failed"
+    message: str = ""
+
+
+def _sweep_worker(args) -> tuple[str, str]:
+    name, values, V_min, V_max, amp_max, out, auto_dir, cache_dir = args
+    os.environ["OMP_NUM_THREADS"] = "1"
+    if cache_dir:
+        os.environ["FLEXMECH_CACHE"] = cache_dir
+    try:
+        install = AutoInstall.locate(auto_dir)
+        compute_curve(name, values, V_min, V_max, out, amp_max=amp_max, install=install, progress=None)
+        return "computed", ""
+    except Exception as err:  # reported per case; the sweep goes on
+        Path(out).mkdir(parents=True, exist_ok=True)
+        (Path(out) / "failed.txt").write_text(f"{type(err).__name__}: {err}\n")
+        return "failed", f"{type(err).__name__}: {err}"
+
+
+def run_sweep(
+    name: str,
+    values: dict,
+    R1_values,
+    V_min: float,
+    V_max: float,
+    out: str | os.PathLike,
+    *,
+    amp_max: float = DEFAULT_AMP_MAX,
+    workers: int | None = None,
+    install: AutoInstall | None = None,
+    progress: Callable[[str], None] | None = _progress_default,
+    scheduler: str | None = None,
+) -> tuple[list[ResonanceCurve], list[SweepCase]]:
+    """Resonance curves at every crank length of `R1_values`, each in ``out/R1_<value>/``.
+
+    Cases run in parallel (a local process pool of `workers`, default the number of
+    cores; or a dask.distributed scheduler at address `scheduler`).  A finished case
+    (its events.json, written last, records the same request) is resumed, not rerun; a
+    failed case is reported with its parameters and AUTO's message, the others go on.
+    """
+    say = progress or (lambda m: None)
+    entry = catalog_entry(name)
+    homotopy = entry.homotopy
+    install = install or AutoInstall.locate()
+    prepare_model(name, install)     # derive, render and build once, before the workers start
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    cases, todo = {}, []
+    for r in R1_values:
+        case_values = {**values, homotopy: float(r)}
+        entry.build(**entry.kwargs).validate(case_values)
+        case_dir = out / f"{homotopy}_{float(r):g}"
+        request = _request(case_values, V_min, V_max, amp_max)
+        if _finished(case_dir, request):
+            cases[float(r)] = SweepCase(float(r), case_dir, "resumed")
+        else:
+            todo.append((float(r), (name, case_values, V_min, V_max, amp_max, str(case_dir), str(install.root),
+                                    os.environ.get("FLEXMECH_CACHE"))))
+    n, done = len(R1_values), len(cases)
+    if done:
+        say(f"[{name}] sweep: {done} of {n} cases already finished in {out}, resumed")
+    workers = workers or os.cpu_count() or 1
+    start = time.perf_counter()
+
+    def report(r, status, message):
+        nonlocal done
+        done += 1
+        cases[r] = SweepCase(r, out / f"{homotopy}_{r:g}", status, message)
+        elapsed = time.perf_counter() - start
+        bar = "#" * int(30 * done / n) + "." * (30 - int(30 * done / n))
+        say(f"[{name}] [{bar}] {done}/{n}  {homotopy} = {r:g}: {status}"
+            + (f" ({message})" if message else "") + f"  {elapsed:.1f} s")
+
+    if todo and scheduler:
+        from dask.distributed import Client  # optional extra: pip install flexmech-auto[dask]
+
+        with Client(scheduler) as client:
+            futures = {client.submit(_sweep_worker, args, pure=False): r for r, args in todo}
+            for future, r in futures.items():
+                report(r, *future.result())
+    elif todo and (workers == 1 or len(todo) == 1):
+        for r, args in todo:
+            report(r, *_sweep_worker(args))
+    elif todo:
+        from concurrent.futures import ProcessPoolExecutor, as_completed
+
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            futures = {pool.submit(_sweep_worker, args): r for r, args in todo}
+            for future in as_completed(futures):
+                report(futures[future], *future.result())
+    ordered = [cases[float(r)] for r in R1_values]
+    curves = [load_curve(c.out) for c in ordered if c.status != "failed"]
+    for c in ordered:
+        if c.status == "failed":
+            say(f"[{name}] FAILED {homotopy} = {c.R1:g}: {c.message}")
+    return curves, ordered
+
+
+def _request(values: dict, V_min: float, V_max: float, amp_max: float) -> dict:
+    return {"parameters": {k: float(v) for k, v in sorted(values.items())}, "V_min": V_min, "V_max": V_max,
+            "amp_max": amp_max}
+
+
+def compute_locus(model: Model, curve: ResonanceCurve, event: Event, bounds: dict, amp_max: float,
+                  out: Path, tag: str):
+    """Continue the fold or period doubling `event` of `curve` in (V, R1), both ways.
+
+    Returns (R1, V, amplitude) arrays along the locus, or None when AUTO could not start."""
+    from .codegen.constants import locus_constants
+
+    entry = model.entry
+    raw = Path(curve.raw["b.sweep"]).parent
+    restart = raw / f"s.{event.source}"
+    out.mkdir(parents=True, exist_ok=True)
+    c0 = locus_constants(model.layout, entry.continuation, entry.homotopy, event.label, bounds, amp_max, ds=0.005)
+    start = run_auto(model.executable, _write_constants(out / f"c.in.{tag}.start", c0), out, f"{tag}.start",
+                     restart=restart)
+    branches = read_fort7(start.b)
+    if not branches or len(branches[-1].lab) == 0 or branches[-1].lab[-1] == 0:
+        return None
+    last = int(branches[-1].lab[-1])
+    pieces = []
+    for sign in (+1, -1):
+        c = c0.with_(IRS=last, DS=sign * 0.005)
+        run = run_auto(model.executable, _write_constants(out / f"c.in.{tag}.{'+' if sign > 0 else '-'}", c), out,
+                       f"{tag}.{'fw' if sign > 0 else 'bw'}", restart=start.s)
+        for b in read_fort7(run.b):
+            pieces.append((sign, b.column(entry.homotopy), b.column(entry.continuation), b.column(model.layout.amplitude_name)))
+    bw = [p for p in pieces if p[0] < 0]
+    fw = [p for p in pieces if p[0] > 0]
+    R1 = np.concatenate([p[1][::-1] for p in bw] + [p[1] for p in fw])
+    V = np.concatenate([p[2][::-1] for p in bw] + [p[2] for p in fw])
+    amp = np.concatenate([p[3][::-1] for p in bw] + [p[3] for p in fw])
+    return R1, V, amp
+
+
+@dataclass(frozen=True)
+class Boundaries:
+    """Sweep events and loci of one R1-V study (paper Fig. 5)."""
+
+    points: list
+    loci: list
+    curves: list
+    cases: list
+
+
+def compute_boundaries(
+    name: str,
+    values: dict,
+    R1_values,
+    V_min: float,
+    V_max: float,
+    out: str | os.PathLike,
+    *,
+    amp_max: float = DEFAULT_AMP_MAX,
+    workers: int | None = None,
+    install: AutoInstall | None = None,
+    progress: Callable[[str], None] | None = _progress_default,
+    scheduler: str | None = None,
+    tol: float = 1e-3,
+) -> Boundaries:
+    """Stability boundaries two ways: events of a sweep over `R1_values`, and AUTO loci
+    (ISW=2) continued from every event that no earlier locus passes within `tol` of.
+
+    Writes ``sweep_events.csv`` and ``loci.csv`` in `out` (atomically); the curves are
+    in ``out/R1_*/`` and the loci's AUTO files in ``out/loci/``."""
+    from .analysis.boundaries import Locus, label_events, locus_of, write_loci_csv, write_sweep_events_csv
+
+    say = progress or (lambda m: None)
+    out = Path(out)
+    install = install or AutoInstall.locate()
+    curves, cases = run_sweep(name, values, R1_values, V_min, V_max, out, amp_max=amp_max, workers=workers,
+                              install=install, progress=progress, scheduler=scheduler)
+    points = [p for c in curves for p in label_events(c)]
+    _atomic(out / "sweep_events.csv", lambda path: write_sweep_events_csv(points, path))
+    model = prepare_model(name, install)
+    entry = model.entry
+    bounds = {entry.homotopy: (float(min(R1_values)), float(max(R1_values))), entry.continuation: (V_min, V_max)}
+    loci: list = []
+    for curve in curves:
+        events = [e for e in curve.events if e.type in ("LP", "PD")]
+        for event, point in zip(events, label_events(curve)):
+            if locus_of(point, loci, tol) is not None:
+                continue
+            tag = f"locus{len(loci) + 1}"
+            say(f"[{name}] {tag}: continuing {point.label} ({event.type}) of {entry.homotopy} = {point.R1:g}, "
+                f"{entry.continuation} = {point.V:.5g} in ({entry.continuation}, {entry.homotopy})")
+            try:
+                found = compute_locus(model, curve, event, bounds, amp_max, out / "loci", tag)
+            except Exception as err:  # a locus AUTO cannot follow is reported, the rest go on
+                say(f"[{name}]   {tag} failed: {err}".splitlines()[0])
+                continue
+            if found is None:
+                say(f"[{name}]   {tag}: AUTO could not start the locus")
+                continue
+            loci.append(Locus(len(loci) + 1, event.type, *found, seed=point))
+    _atomic(out / "loci.csv", lambda path: write_loci_csv(loci, path))
+    unexplained = [p for p in points if locus_of(p, loci, tol) is None]
+    say(f"[{name}] {len(points)} sweep events, {len(loci)} loci; {len(unexplained)} events on no locus")
+    return Boundaries(points, loci, curves, cases)
+
+
+def _atomic(path: Path, write: Callable[[Path], None]) -> None:
+    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
+    write(tmp)
+    os.replace(tmp, path)

@@ -78,3 +78,41 @@ def plot_resonance_curves(curves: list[ResonanceCurve], path: Path, title: str, 
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="upper right")
     return save_figure(fig, path)
+
+
+ZONE_COLORS = {"jump": "#f4a6a6", "period doubling": "#a6c8f4", "mixed": "#d0d0d0"}
+LOCUS_COLORS = {"LP": "tab:red", "PD": "tab:blue"}
+
+
+def plot_boundaries(boundaries, zones, path: Path, title: str, label_R1: float | None = None) -> Path:
+    """Instability zones in the (V, R1) plane (paper Fig. 5): loci as lines (J: folds,
+    P: period doublings), sweep events as markers, unstable stretches of each sweep
+    curve shaded by kind, and the events of the curve nearest `label_R1` labelled."""
+    fig, ax = plt.subplots(figsize=(7.5, 5.5))
+    R1s = sorted({z.R1 for z in zones} | {p.R1 for p in boundaries.points})
+    step = (R1s[-1] - R1s[0]) / max(len(R1s) - 1, 1) if len(R1s) > 1 else 0.01
+    for z in zones:
+        ax.fill_between([z.V_low, z.V_high], z.R1 - step / 2, z.R1 + step / 2, color=ZONE_COLORS[z.kind], lw=0)
+    for locus in boundaries.loci:
+        ax.plot(locus.V, locus.R1, color=LOCUS_COLORS[locus.type], lw=1.4)
+    for kind, marker in (("LP", "v"), ("PD", "s")):
+        pts = [p for p in boundaries.points if p.type == kind]
+        ax.plot([p.V for p in pts], [p.R1 for p in pts], marker, color=LOCUS_COLORS[kind], mfc="none", ms=4, ls="none")
+    if label_R1 is not None and boundaries.points:
+        nearest = min(R1s, key=lambda r: abs(r - label_R1))
+        for p in boundaries.points:
+            if p.R1 == nearest:
+                ax.annotate(p.label, (p.V, p.R1), textcoords="offset points", xytext=(3, 4), fontsize=7)
+    for kind, color in ZONE_COLORS.items():
+        ax.fill_between([], [], [], color=color, label=f"{kind} zone (unstable period-1)")
+    ax.plot([], [], color=LOCUS_COLORS["LP"], label="J: fold (jump) locus, AUTO ISW=2")
+    ax.plot([], [], color=LOCUS_COLORS["PD"], label="P: period-doubling locus, AUTO ISW=2")
+    ax.plot([], [], "v", color="0.3", mfc="none", ls="none", label="sweep events")
+    ax.set_xlabel("non-dimensional crank speed V")
+    ax.set_ylabel("non-dimensional crank length R1 = a / L")
+    ax.set_title(title)
+    ax.set_xlim(min(z.V_low for z in zones) * 0.95 if zones else None)
+    ax.set_ylim(0, R1s[-1] + step)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="upper right")
+    return save_figure(fig, path)

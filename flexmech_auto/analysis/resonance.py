@@ -46,6 +46,8 @@ class Event:
         The run that located it (``sweep``, or ``refine-N`` for a re-location).
     piece : int
         Which piece of the curve it belongs to (0 when the curve is one piece).
+    label : int
+        AUTO's LAB of the event in the run `source` (its orbit is in ``s.<source>``).
     """
 
     type: str
@@ -55,6 +57,7 @@ class Event:
     index: int
     source: str = "sweep"
     piece: int = 0
+    label: int = 0
 
     def to_dict(self) -> dict:
         return {
@@ -65,6 +68,7 @@ class Event:
             "index": self.index,
             "source": self.source,
             "piece": self.piece,
+            "label": self.label,
         }
 
 
@@ -168,7 +172,8 @@ def resonance_curve(model: str, parameters: dict, branches, diagnostics, continu
             br.append(abs(int(b.number))); pt.append(p); mult.append(np.asarray(m, complex))
             kind = EVENT_TYPES.get(point_type(int(b.ty[i])))
             if kind is not None:
-                events.append(Event(kind, float(v_col[i]), float(a_col[i]), mult[-1], len(V) - 1, source))
+                events.append(Event(kind, float(v_col[i]), float(a_col[i]), mult[-1], len(V) - 1, source,
+                                    label=int(b.lab[i])))
     return ResonanceCurve(model, dict(parameters), np.array(V, float), np.array(amp, float),
                           np.array(stable, bool), np.array(br, int), np.array(pt, int), mult, events,
                           dict(raw or {}))

@@ -137,3 +137,23 @@ def sweep_constants(layout: ModelLayout, parameter: str, lower: float, upper: fl
                  "NPR labels an orbit every NPR steps so that events can be re-located from nearby."),
     )
     return c.with_(IRS=irs, UZSTOP={parameter: (lower, upper), layout.amplitude_name: (amp_max,)}, **SWEEP_STEPS)
+
+
+LOCUS_STEPS = dict(NMX=1500, NPR=100000, DS=0.005, DSMIN=1e-5, DSMAX=0.01)
+
+
+def locus_constants(layout: ModelLayout, located_in: str, second: str, irs: int | str,
+                    bounds: dict[str, tuple[float, float]], amp_max: float, ds: float) -> AutoConstants:
+    """Two-parameter continuation (ISW=2) of the fold or period doubling labelled `irs`,
+    located in `located_in`, freeing `second` too (AUTO manual, "Folds and period-doublings":
+    ICP = [located_in, second, PERIOD]); stops where a parameter leaves its `bounds` or the
+    amplitude passes `amp_max`.  The first run from an LP/PD label only generates starting
+    data (ISW=-2 internally); a second run from its end computes the locus."""
+    c = periodic_constants(
+        layout, located_in,
+        comment=(f"Locus of the bifurcation labelled {irs} in ({located_in}, {second}) (ISW=2).",),
+    )
+    stops = {k: tuple(v) for k, v in bounds.items()}
+    stops[layout.amplitude_name] = (amp_max,)
+    return c.with_(ICP=(located_in, second, "PERIOD", layout.amplitude_name), IRS=irs, ISW=2, ILP=0, ISP=0,
+                   UZSTOP=stops, **{**LOCUS_STEPS, "DS": ds})

@@ -1,0 +1,140 @@
+"""Stability boundaries in the crank length - crank speed (R1-V) plane (paper Fig. 5).
+
+Two ways, which must agree:
+  * from sweeps: the LP and PD events of resonance curves over a grid of R1, labelled as
+    the paper does, J (jump, fold) or P (period doubling), numbered in order along each
+    curve ("trekking the backbone curve from low to high speed": J1-J2-P3-P4-J5-J6-P7 at
+    R1 = 0.15);
+  * loci: AUTO's two-parameter continuation (ISW=2) of each fold and period doubling.
+Pure data: the pipeline runs AUTO; this module labels, checks and tabulates.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .resonance import ResonanceCurve
+
+PAPER_PREFIX = {"LP": "J", "PD": "P"}
+
+
+@dataclass(frozen=True)
+class BoundaryPoint:
+    """One LP or PD event of a sweep curve, labelled like the paper (J1, P3, ...)."""
+
+    R1: float
+    V: float
+    type: str
+    label: str
+    amplitude: float
+
+
+@dataclass(frozen=True)
+class Locus:
+    """A curve of folds (LP) or period doublings (PD) in the (R1, V) plane.
+
+    Arrays have shape (n_points,), in continuation order; `seed` names the sweep event
+    it was continued from.
+    """
+
+    number: int
+    type: str
+    R1: np.ndarray
+    V: np.ndarray
+    amplitude: np.ndarray
+    seed: BoundaryPoint
+
+
+def label_events(curve: ResonanceCurve) -> list[BoundaryPoint]:
+    """The LP and PD events of a curve, numbered in order along it, J for LP, P for PD."""
+    R1 = float(curve.parameters["R1"])
+    points, k = [], 0
+    for e in curve.events:
+        if e.type not in PAPER_PREFIX:
+            continue
+        k += 1
+        points.append(BoundaryPoint(R1, e.V, e.type, f"{PAPER_PREFIX[e.type]}{k}", e.amplitude))
+    return points
+
+
+def distance_to_locus(point: BoundaryPoint, locus: Locus) -> float:
+    """Smallest distance, in the (R1, V) plane, from the point to the locus polyline.
+
+    Both coordinates are relative to the point's own values (so 1e-3 means 0.1 %)."""
+    sr, sv = max(abs(point.R1), 1e-12), max(abs(point.V), 1e-12)
+    p = np.array([point.R1 / sr, point.V / sv])
+    xy = np.column_stack([locus.R1 / sr, locus.V / sv])
+    if len(xy) == 1:
+        return float(np.linalg.norm(xy[0] - p))
+    a, b = xy[:-1], xy[1:]
+    ab = b - a
+    t = np.clip(np.einsum("ij,ij->i", p - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300), 0.0, 1.0)
+    nearest = a + t[:, None] * ab
+    return float(np.min(np.linalg.norm(nearest - p, axis=1)))
+
+
+def locus_of(point: BoundaryPoint, loci: list[Locus], tol: float) -> Locus | None:
+    """The locus of the point's type passing within `tol` of it, if any."""
+    best = None
+    for locus in loci:
+        if locus.type != point.type:
+            continue
+        d = distance_to_locus(point, locus)
+        if d <= tol and (best is None or d < best[0]):
+            best = (d, locus)
+    return best[1] if best else None
+
+
+@dataclass(frozen=True)
+class Zone:
+    """An interval of V at one R1 where the period-1 orbit is unstable.
+
+    kind is "jump" (between two folds: the unstable middle branch), "period doubling"
+    (between period doublings) or "mixed"."""
+
+    R1: float
+    V_low: float
+    V_high: float
+    kind: str
+
+
+def unstable_zones(curve: ResonanceCurve) -> list[Zone]:
+    """The V-intervals of the curve's unstable stretches, with the events bounding them."""
+    R1 = float(curve.parameters["R1"])
+    zones = []
+    events_at = {}
+    for e in curve.events:
+        events_at.setdefault(e.index, []).append(e.type)
+    i, n = 0, len(curve.V)
+    while i < n:
+        if curve.stable[i]:
+            i += 1
+            continue
+        j = i
+        while j + 1 < n and not curve.stable[j + 1]:
+            j += 1
+        start_types = events_at.get(i - 1, []) + events_at.get(i, [])
+        end_types = events_at.get(j, []) + events_at.get(j + 1, [])
+        types = set(start_types) | set(end_types)
+        kind = "jump" if types == {"LP"} else "period doubling" if types == {"PD"} else "mixed"
+        lo, hi = float(np.min(curve.V[max(i - 1, 0):j + 2])), float(np.max(curve.V[max(i - 1, 0):j + 2]))
+        zones.append(Zone(R1, lo, hi, kind))
+        i = j + 1
+    return zones
+
+
+def write_sweep_events_csv(points: list[BoundaryPoint], path: Path) -> None:
+    lines = ["R1,label,type,V,amplitude"]
+    lines += [f"{p.R1!r},{p.label},{p.type},{p.V!r},{p.amplitude!r}" for p in points]
+    Path(path).write_text("\n".join(lines) + "\n")
+
+
+def write_loci_csv(loci: list[Locus], path: Path) -> None:
+    lines = ["locus,type,R1,V,amplitude"]
+    for locus in loci:
+        lines += [f"{locus.number},{locus.type},{r!r},{v!r},{a!r}"
+                  for r, v, a in zip(locus.R1.tolist(), locus.V.tolist(), locus.amplitude.tolist())]
+    Path(path).write_text("\n".join(lines) + "\n")
