@@ -304,15 +304,15 @@ def run_sweep(
     entry = catalog_entry(name)
     homotopy = entry.homotopy
     install = install or AutoInstall.locate()
-    prepare_model(name, install)     # derive, render and build once, before the workers start
+    mechanism = prepare_model(name, install).mechanism   # derive, render, build once, before the workers
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     cases, todo = {}, []
     for r in R1_values:
         case_values = {**values, homotopy: float(r)}
-        entry.build(**entry.kwargs).validate(case_values)
+        params = mechanism.validate(case_values)
         case_dir = out / f"{homotopy}_{float(r):g}"
-        request = _request(case_values, V_min, V_max, amp_max)
+        request = _request(params, V_min, V_max, amp_max)   # as compute_curve records it
         if _finished(case_dir, request):
             cases[float(r)] = SweepCase(float(r), case_dir, "resumed")
         else:
