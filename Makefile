@@ -28,7 +28,7 @@ else
   AUTO_TARGET := check-auto-dir
 endif
 
-.PHONY: all venv auto check-auto-dir gfortran test test-fast slider_crank bench models check-generated clean distclean ref-venv
+.PHONY: all venv auto check-auto-dir gfortran test test-fast slider_crank experiment boundaries bench models check-generated clean distclean ref-venv
 
 all: test
 
@@ -98,6 +98,15 @@ test-fast: venv
 ## slider_crank: the paper's Fig. 4 study (section 4.1) into results/slider_crank/.
 slider_crank: venv auto
 	$(PY) -m flexmech_auto slider-crank-study --out results/slider_crank
+
+## experiment: the M = 9.2 apparatus of section 4.1.2 in rpm and inches (Fig. 6).
+experiment: venv auto
+	$(PY) -m flexmech_auto experiment --out results/experiment
+
+## boundaries: the R1-V instability zones of the slider-crank, M = 2 (Fig. 5).
+boundaries: venv auto
+	$(PY) -m flexmech_auto boundaries slider_crank --set M=2 --set mu1=0.085 --R1 0.01:0.25 \
+	  --V-min 0.2 --V-max 1.4 --out results/slider_crank/boundaries
 
 ## bench: speed measured side by side in one run.
 bench: venv auto ref-venv

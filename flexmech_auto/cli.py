@@ -102,6 +102,26 @@ def _cmd_boundaries(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_experiment(args: argparse.Namespace) -> int:
+    from .physical import paper_experiment_rig
+    from .pipeline import compute_experiment, experiment_table
+    from .plotting import plot_experiment
+
+    install = AutoInstall.locate(args.auto_dir)
+    out = Path(args.out)
+    cases = compute_experiment(out, M=args.M, install=install, workers=args.workers)
+    plot_experiment(cases, paper_experiment_rig(), out / "fig6_resonance_curves_rpm.png",
+                    "Slider-crank apparatus of sec. 4.1.2 (M = 9.2, 38 Hz rod), paper Fig. 6")
+    csv, md = experiment_table(cases)
+    for name, text in (("events_vs_paper.csv", csv), ("events_vs_paper.md", md)):
+        tmp = out / f".{name}.tmp{os.getpid()}"
+        tmp.write_text(text)
+        os.replace(tmp, out / name)
+    print(md)
+    print(f"wrote {out / 'fig6_resonance_curves_rpm.png'}, {out / 'events_vs_paper.md'}")
+    return 0
+
+
 def _cmd_slider_crank_study(args: argparse.Namespace) -> int:
     from .analysis.paper import compare_with_paper, comparison_table
     from .pipeline import compute_curve
@@ -170,6 +190,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--label-R1", dest="label_R1", type=float, default=0.15, help="label the events of this curve")
     p.add_argument("--out", required=True)
     p.set_defaults(func=_cmd_boundaries)
+
+    p = sub.add_parser("experiment", help="the M = 9.2 apparatus of sec. 4.1.2 in rpm and inches (paper Fig. 6)")
+    p.add_argument("--out", default="results/experiment")
+    p.add_argument("--M", type=float, default=None, help="mass ratio (default: the paper's 9.2)")
+    p.add_argument("--workers", type=int, default=None)
+    p.set_defaults(func=_cmd_experiment)
 
     p = sub.add_parser("slider-crank-study", help="the paper's Fig. 4 (section 4.1.1) with a table against the paper")
     p.add_argument("--out", default="results/slider_crank")

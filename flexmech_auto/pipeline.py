@@ -187,8 +187,11 @@ def _relocate_stepped_over(model: Model, curve: ResonanceCurve, c2, sweep_run, r
             sub = resonance_curve(curve.model, curve.parameters, read_fort7(r.b), read_fort9(r.d),
                                   continuation=model.entry.continuation, amplitude=model.layout.amplitude_name,
                                   source=tag)
+            # A fold's V lies beyond both points that bracket it (it is the turning point),
+            # by about the step times the curvature: search one bracket width further, and
+            # 0.1 % of V.
             lo, hi = sorted(change.V)
-            pad = 0.05 * (hi - lo) + 1e-9
+            pad = (hi - lo) + 1e-3 * abs(hi)
             hits = [e for e in sub.events if lo - pad <= e.V <= hi + pad]
             if hits:
                 found = hits
@@ -466,3 +469,72 @@ def _atomic(path: Path, write: Callable[[Path], None]) -> None:
     tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
     write(tmp)
     os.replace(tmp, path)
+
+
+@dataclass(frozen=True)
+class ExperimentCase:
+    """One crank length of the section 4.1.2 apparatus: its curve and the paper's events."""
+
+    crank_length_in: float
+    R1: float
+    curve: ResonanceCurve
+    comparisons: list      # (ReportedEvent, computed rpm or None)
+
+
+def compute_experiment(out: str | os.PathLike, *, M: float | None = None, rpm_max: float = 2300.0,
+                       install: AutoInstall | None = None, progress: Callable[[str], None] | None = _progress_default,
+                       workers: int | None = None) -> list[ExperimentCase]:
+    """The M = 9.2 apparatus of section 4.1.2 in physical units: resonance curves of the
+    four crank lengths, and every analytical speed the paper reports next to the computed one.
+
+    R1 = a / L from the crank lengths (physical.paper_experiment_rig); M defaults to the
+    paper's analysis value 9.2 (the masses give 9.237, see physical.PAPER_M_PRINTED);
+    mu1 = 0.085 as the paper pairs with the damping ratio 0.02.  The k-th reported jump
+    (PD) of a crank is compared with the k-th fold (period doubling) along its curve."""
+    from .physical import EXPERIMENT_EVENTS, PAPER_M_PRINTED, PAPER_MU1, paper_experiment_rig
+
+    rig = paper_experiment_rig()
+    M = PAPER_M_PRINTED if M is None else M
+    out = Path(out)
+    V_max = rig.V_from_rpm(rpm_max)
+    R1s = list(rig.crank_ratios)
+    curves, cases = run_sweep("slider_crank", {"M": M, "mu1": PAPER_MU1, "F": 0.0}, R1s, 0.1, V_max, out,
+                              workers=workers, install=install, progress=progress)
+    failed = [c for c in cases if c.status == "failed"]
+    if failed:
+        raise RuntimeError("experiment cases failed: " + "; ".join(f"R1 = {c.R1:g}: {c.message}" for c in failed))
+    result = []
+    for crank, R1, curve in zip(rig.crank_lengths, R1s, curves):
+        crank_in = crank / 0.0254
+        reported = [e for e in EXPERIMENT_EVENTS if abs(e.crank_length_in - crank_in) < 1e-9]
+        rows = []
+        for kind in ("LP", "PD"):
+            computed = [rig.rpm_from_V(e.V) for e in curve.events_of(kind)]
+            mine = [e for e in reported if e.type == kind]
+            if kind == "PD" and any(e.rpm_low != e.rpm_high for e in mine):
+                # "between 1400 and 1467 rpm": the period-2 zone's two ends
+                for e in mine:
+                    rows.append((e, computed[0] if computed else None, "low end"))
+                    rows.append((e, computed[1] if len(computed) > 1 else None, "high end"))
+            else:
+                for k, e in enumerate(mine):
+                    rows.append((e, computed[k] if len(computed) > k else None, ""))
+        result.append(ExperimentCase(crank_in, R1, curve, rows))
+    return result
+
+
+def experiment_table(cases: list[ExperimentCase]) -> tuple[str, str]:
+    """(CSV, Markdown) of the paper's section 4.1.2 speeds next to the computed ones."""
+    csv = ["crank_in,R1,type,which,paper_rpm,computed_rpm,relative_error,tolerance,source"]
+    md = ["| crank [in] | R1 = a/L | event | paper [rpm] | computed [rpm] | relative error | tolerance |",
+          "|---|---|---|---|---|---|---|"]
+    for case in cases:
+        for e, rpm, which in case.comparisons:
+            paper = e.rpm_low if which in ("", "low end") else e.rpm_high
+            err = None if rpm is None else abs(rpm - paper) / paper
+            cv = "" if rpm is None else f"{rpm:.1f}"
+            es = "" if err is None else f"{err:.2e}"
+            label = e.type + (f" ({which})" if which else "")
+            csv.append(f"{case.crank_length_in:g},{case.R1:.6f},{e.type},{which},{paper:g},{cv},{es},{e.rel_tol:g},\"{e.source}\"")
+            md.append(f"| {case.crank_length_in:g} | {case.R1:.5f} | {label} | {paper:g} | {cv or 'not found'} | {es or '-'} | {e.rel_tol:g} |")
+    return "\n".join(csv) + "\n", "\n".join(md) + "\n"

@@ -116,3 +116,23 @@ def plot_boundaries(boundaries, zones, path: Path, title: str, label_R1: float |
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, loc="upper right")
     return save_figure(fig, path)
+
+
+def plot_experiment(cases, rig, path: Path, title: str) -> Path:
+    """Resonance curves in physical units (paper Fig. 6): crank speed in rpm against the
+    rod's mid-span deflection in inches (gamma L: the one mode is 1 at mid-span)."""
+    fig, ax = plt.subplots(figsize=(7.5, 5.0))
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    to_rpm = rig.rpm_from_V(1.0)
+    to_in = rig.deflection(1.0, "in")
+    for k, case in enumerate(cases):
+        draw_curve(ax, case.curve, colors[k % len(colors)], f"crank {case.crank_length_in:g} in (R1 = {case.R1:.4f})",
+                   x_scale=to_rpm, y_scale=to_in)
+    _legend_for_events(ax, sorted({e.type for c in cases for e in c.curve.events}, key=list(EVENT_MARKERS).index))
+    ax.set_xlabel("crank speed [rpm]")
+    ax.set_ylabel("mid-span rod deflection [in]")
+    ax.set_title(title)
+    ax.set_ylim(0, 0.15 * to_in * 1.4)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="upper right")
+    return save_figure(fig, path)
