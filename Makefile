@@ -95,13 +95,16 @@ test: venv auto ref-venv
 test-fast: venv
 	$(PY) -m pytest -q -m "not auto and not slow"
 
-## slider_crank: the paper's Fig. 4 study (section 4.1) into results/slider_crank/.
+## slider_crank: the paper's section 4.1 end to end into results/slider_crank/:
+## Fig. 4 (resonance curves, M = 2), Fig. 5 (R1-V boundaries) and Fig. 6 (the M = 9.2 rig).
 slider_crank: venv auto
 	$(PY) -m flexmech_auto slider-crank-study --out results/slider_crank
+	$(MAKE) --no-print-directory boundaries experiment EXPERIMENT_OUT=results/slider_crank/experiment
 
 ## experiment: the M = 9.2 apparatus of section 4.1.2 in rpm and inches (Fig. 6).
+EXPERIMENT_OUT ?= results/experiment
 experiment: venv auto
-	$(PY) -m flexmech_auto experiment --out results/experiment
+	$(PY) -m flexmech_auto experiment --out $(EXPERIMENT_OUT)
 
 ## boundaries: the R1-V instability zones of the slider-crank, M = 2 (Fig. 5).
 boundaries: venv auto
