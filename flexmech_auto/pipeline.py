@@ -19,7 +19,8 @@ from typing import Callable
 
 import numpy as np
 
-from .analysis.resonance import Event, ResonanceCurve, resonance_curve, unlocated_changes, write_curve_csv
+from .analysis.resonance import (Event, ResonanceCurve, combine_pieces, join_runs, resonance_curve, unlocated_changes,
+                                 write_curve_csv)
 from .codegen.auto_c import layout_of, render_c
 from .codegen.catalog import catalog_entry
 from .codegen.constants import homotopy_constants, render_constants, sweep_constants
@@ -34,6 +35,7 @@ CSRC_SOURCES = ("fm_linalg.c", "fm_newton.c")
 REFINE_FACTOR = 5.0
 REFINE_ROUNDS = 3
 DEFAULT_AMP_MAX = 0.5
+DEFAULT_SEEDS = 5
 
 
 def _progress_default(message: str) -> None:
@@ -100,6 +102,7 @@ def compute_curve(
     install: AutoInstall | None = None,
     progress: Callable[[str], None] | None = _progress_default,
     refine: bool = True,
+    n_seeds: int = DEFAULT_SEEDS,
 ) -> ResonanceCurve:
     """One resonance curve of catalog model `name`, written to `out`.
 
@@ -109,8 +112,11 @@ def compute_curve(
         Parameter values by name (the rest take their defaults); validated against the
         mechanism's ranges before AUTO runs.
     V_min, V_max : float
-        Crank-speed range of the sweep (non-dimensional, eq. 34); the homotopy runs at
-        V_min.
+        Crank-speed range of the sweep (non-dimensional, eq. 34).
+    n_seeds : int
+        Homotopies at V_min and at n_seeds - 1 further speeds: a curve whose resonance
+        peaks pass `amp_max` falls into pieces below it, and each seed whose orbit is on
+        no piece found so far starts a new one, continued both ways.
     out : path
         Directory for ``curve.csv``, ``events.json`` and AUTO's raw files.
 
@@ -133,28 +139,65 @@ def compute_curve(
     out = Path(out)
     raw = out / "raw"
     raw.mkdir(parents=True, exist_ok=True)
-
-    # Stage 1: homotopy from STPNT's exact orbit (homotopy parameter 0) at V = V_min.
+    amp_name = layout.amplitude_name
     target = params[entry.homotopy]
-    start = {k: v for k, v in params.items() if k != entry.homotopy}
-    start[cont] = V_min
-    c1 = homotopy_constants(layout, entry.homotopy, target).with_(PAR={**start, entry.homotopy: 0.0})
-    say(f"[{name}] stage 1: homotopy {entry.homotopy} 0 -> {target:g} at {cont} = {V_min:g}")
-    r1 = run_auto(model.executable, _write_constants(raw / "c.in.homotopy", c1), raw, "homotopy")
-    # Stage 2: the sweep.
-    c2 = sweep_constants(layout, cont, V_min, V_max, amp_max, irs="UZ1")
-    say(f"[{name}] stage 2: sweep {cont} {V_min:g} -> {V_max:g} (stops at {layout.amplitude_name} > {amp_max:g})")
-    r2 = run_auto(model.executable, _write_constants(raw / "c.in.sweep", c2), raw, "sweep", restart=r1.s)
-    raw_files = {"b.sweep": r2.b, "s.sweep": r2.s, "d.sweep": r2.d, "b.homotopy": r1.b}
-    curve = resonance_curve(name, params, read_fort7(r2.b), read_fort9(r2.d), continuation=cont,
-                            amplitude=layout.amplitude_name, raw=raw_files)
-    say(f"[{name}] {len(curve.V)} points, {len(curve.events)} events ({r1.seconds + r2.seconds:.2f} s of AUTO)")
-
-    if refine:
-        curve = _relocate_stepped_over(model, curve, c2, r2, raw, say)
-    write_curve_outputs(curve, out, request=_request(params, V_min, V_max, amp_max),
-                        continuation=cont, amplitude=layout.amplitude_name)
+    seeds = seed_speeds(V_min, V_max, n_seeds)
+    pieces, runs_of_piece, raw_files, seconds = [], [], {}, 0.0
+    for k, V_seed in enumerate(seeds):
+        tag = "" if k == 0 else str(k)
+        # Stage 1: homotopy from STPNT's exact orbit (homotopy parameter 0) at V = V_seed.
+        start = {n: v for n, v in params.items() if n != entry.homotopy}
+        start[cont] = V_seed
+        c1 = homotopy_constants(layout, entry.homotopy, target).with_(PAR={**start, entry.homotopy: 0.0})
+        say(f"[{name}] seed {k}: homotopy {entry.homotopy} 0 -> {target:g} at {cont} = {V_seed:.4g}")
+        r1 = run_auto(model.executable, _write_constants(raw / f"c.in.homotopy{tag}", c1), raw, f"homotopy{tag}")
+        seconds += r1.seconds
+        raw_files[f"b.homotopy{tag}"] = r1.b
+        end = read_fort7(r1.b)[-1]
+        amp_seed = float(end.column(amp_name)[-1])
+        if abs(float(end.column(entry.homotopy)[-1]) - target) > 1e-6 * max(1.0, abs(target)):
+            say(f"[{name}]   the homotopy did not reach {entry.homotopy} = {target:g} (a fold in {entry.homotopy}); seed skipped")
+            continue
+        if amp_seed > amp_max:
+            say(f"[{name}]   {amp_name} = {amp_seed:.3g} > {amp_max:g} there; seed skipped")
+            continue
+        if pieces and any(p.passes_through(V_seed, amp_seed, V_max - V_min, amp_max) for p in pieces):
+            say(f"[{name}]   the seed orbit lies on a piece already found")
+            continue
+        # Stage 2: the sweep, both ways from the seed (only upward from V_min).
+        parts, names = [], []
+        for sign in ((+1,) if k == 0 else (-1, +1)):
+            run_name = f"sweep{tag}" + ("-" if sign < 0 else "")
+            c2 = sweep_constants(layout, cont, V_min, V_max, amp_max, irs="UZ1")
+            c2 = c2.with_(DS=sign * abs(c2.DS))
+            r2 = run_auto(model.executable, _write_constants(raw / f"c.in.{run_name}", c2), raw, run_name, restart=r1.s)
+            seconds += r2.seconds
+            raw_files.update({f"b.{run_name}": r2.b, f"s.{run_name}": r2.s, f"d.{run_name}": r2.d})
+            sub = resonance_curve(name, params, read_fort7(r2.b), read_fort9(r2.d), continuation=cont,
+                                  amplitude=amp_name, source=run_name)
+            if refine:
+                sub = _relocate_stepped_over(model, sub, c2, r2, raw, say)
+            parts.append((sub, sign < 0))
+            names.append([run_name, sign < 0])
+        pieces.append(join_runs(parts))
+        runs_of_piece.append(names)
+        say(f"[{name}]   piece {len(pieces) - 1}: {len(pieces[-1].V)} points, {len(pieces[-1].events)} events")
+    if not pieces:
+        raise ValueError(f"no periodic orbit of {name} with {amp_name} <= {amp_max:g} was found at the seed speeds "
+                         f"{', '.join(f'{v:.4g}' for v in seeds)}; raise --amp-max or change the range")
+    curve = combine_pieces(pieces, raw=raw_files)
+    say(f"[{name}] {len(curve.V)} points in {len(pieces)} piece(s), {len(curve.events)} events ({seconds:.2f} s of AUTO)")
+    write_curve_outputs(curve, out, request=_request(params, V_min, V_max, amp_max, n_seeds),
+                        continuation=cont, amplitude=amp_name, pieces=runs_of_piece)
     return curve
+
+
+def seed_speeds(V_min: float, V_max: float, n_seeds: int) -> list[float]:
+    """V_min, then n_seeds - 1 speeds spread over the range (its inner points), where
+    homotopies look for pieces of the curve that the sweep from V_min cannot reach."""
+    if n_seeds < 1:
+        raise ValueError(f"n_seeds must be >= 1; got {n_seeds}")
+    return [V_min] + [V_min + (V_max - V_min) * k / n_seeds for k in range(1, n_seeds)]
 
 
 def _relocate_stepped_over(model: Model, curve: ResonanceCurve, c2, sweep_run, raw: Path, say) -> ResonanceCurve:
@@ -180,7 +223,7 @@ def _relocate_stepped_over(model: Model, curve: ResonanceCurve, c2, sweep_run, r
             dsmax /= REFINE_FACTOR
             nmx = int(steps * (c2.DSMAX / dsmax)) + 20
             c = c2.with_(IRS=lab, DS=dsmax, DSMAX=dsmax, NMX=nmx, NPR=100000)
-            tag = f"refine{n}.{round_}"
+            tag = f"{sweep_run.name}.refine{n}.{round_}"
             say(f"[{model.name}] stability change near {model.entry.continuation} = {change.V[0]:.5g} without an event "
                 f"({change.kind}?): re-locating from label {lab} with DSMAX = {dsmax:g}")
             r = run_auto(model.executable, _write_constants(raw / f"c.in.{tag}", c), raw, tag, restart=sweep_run.s)
@@ -206,7 +249,7 @@ def _relocate_stepped_over(model: Model, curve: ResonanceCurve, c2, sweep_run, r
 
 
 def write_curve_outputs(curve: ResonanceCurve, out: Path, request: dict | None = None,
-                        continuation: str = "V", amplitude: str = "AMPLITUDE") -> None:
+                        continuation: str = "V", amplitude: str = "AMPLITUDE", pieces: list | None = None) -> None:
     """``curve.csv`` and ``events.json`` in `out`, each written atomically (events.json
     last: its presence, with the same `request`, marks the case finished)."""
     out.mkdir(parents=True, exist_ok=True)
@@ -225,6 +268,7 @@ def write_curve_outputs(curve: ResonanceCurve, out: Path, request: dict | None =
         "raw": {k: os.path.relpath(v, out) for k, v in curve.raw.items()},
         "continuation": continuation,
         "amplitude": amplitude,
+        "pieces": pieces if pieces is not None else [[["sweep", False]]],
         "request": request,
     }
     tmp = out / f".events.json.tmp{os.getpid()}"
@@ -241,10 +285,13 @@ def load_curve(out: str | os.PathLike) -> ResonanceCurve:
     out = Path(out)
     doc = json.loads((out / "events.json").read_text())
     raw = {k: (out / v).resolve() for k, v in doc["raw"].items()}
-    layout_amp = doc.get("amplitude", "AMPLITUDE")
-    cont = doc.get("continuation", "V")
-    curve = resonance_curve(doc["model"], doc["parameters"], read_fort7(raw["b.sweep"]), read_fort9(raw["d.sweep"]),
-                            continuation=cont, amplitude=layout_amp, raw=raw)
+    amp, cont = doc["amplitude"], doc["continuation"]
+    pieces = []
+    for runs in doc["pieces"]:
+        parts = [(resonance_curve(doc["model"], doc["parameters"], read_fort7(raw[f"b.{run}"]), read_fort9(raw[f"d.{run}"]),
+                                  continuation=cont, amplitude=amp), rev) for run, rev in runs]
+        pieces.append(join_runs(parts))
+    curve = combine_pieces(pieces, raw=raw)
     events = [Event(e["type"], e["V"], e["amplitude"], np.array([complex(*z) for z in e["multipliers"]]),
                     e["index"], e["source"], e.get("piece", 0), e.get("label", 0)) for e in doc["events"]]
     return curve.with_events(events)
@@ -361,9 +408,9 @@ def run_sweep(
     return curves, ordered
 
 
-def _request(values: dict, V_min: float, V_max: float, amp_max: float) -> dict:
+def _request(values: dict, V_min: float, V_max: float, amp_max: float, n_seeds: int = DEFAULT_SEEDS) -> dict:
     return {"parameters": {k: float(v) for k, v in sorted(values.items())}, "V_min": V_min, "V_max": V_max,
-            "amp_max": amp_max}
+            "amp_max": amp_max, "n_seeds": n_seeds}
 
 
 def compute_locus(model: Model, curve: ResonanceCurve, event: Event, bounds: dict, amp_max: float,
@@ -374,7 +421,7 @@ def compute_locus(model: Model, curve: ResonanceCurve, event: Event, bounds: dic
     from .codegen.constants import locus_constants
 
     entry = model.entry
-    raw = Path(curve.raw["b.sweep"]).parent
+    raw = Path(next(iter(curve.raw.values()))).parent
     restart = raw / f"s.{event.source}"
     out.mkdir(parents=True, exist_ok=True)
     c0 = locus_constants(model.layout, entry.continuation, entry.homotopy, event.label, bounds, amp_max, ds=0.005)

@@ -30,10 +30,13 @@ def _runs(mask: np.ndarray):
 def draw_curve(ax, curve: ResonanceCurve, color, label: str, x_scale: float = 1.0, y_scale: float = 1.0) -> None:
     """Stable orbits solid, unstable dashed, events marked (paper Fig. 4 style)."""
     first = True
-    for a, b, stable in _runs(curve.stable):
-        ax.plot(curve.V[a:b] * x_scale, curve.amplitude[a:b] * y_scale, color=color,
-                ls="-" if stable else "--", lw=1.6 if stable else 1.0, label=label if first else None)
-        first = False
+    for k in range(curve.n_pieces):
+        idx = np.flatnonzero(curve.piece == k)      # pieces are drawn apart, never joined
+        V, amp, stable_k = curve.V[idx], curve.amplitude[idx], curve.stable[idx]
+        for a, b, stable in _runs(stable_k):
+            ax.plot(V[a:b] * x_scale, amp[a:b] * y_scale, color=color,
+                    ls="-" if stable else "--", lw=1.6 if stable else 1.0, label=label if first else None)
+            first = False
     for e in curve.events:
         marker, ecolor = EVENT_MARKERS.get(e.type, ("o", "k"))
         ax.plot(e.V * x_scale, e.amplitude * y_scale, marker=marker, color=ecolor, ms=6, mfc="none", mew=1.5)

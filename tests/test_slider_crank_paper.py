@@ -51,7 +51,7 @@ def test_slider_crank_curve_writes_csv_and_events_json(curves):
     curve = curves[0.04]
     out = curve.raw["b.sweep"].parent.parent
     rows = (out / "curve.csv").read_text().splitlines()
-    assert rows[0] == "V,amplitude,stable,branch,point" and len(rows) == len(curve.V) + 1
+    assert rows[0] == "V,amplitude,stable,branch,point,piece" and len(rows) == len(curve.V) + 1
     doc = json.loads((out / "events.json").read_text())
     assert doc["model"] == "slider_crank" and doc["parameters"]["R1"] == 0.04
     assert [e["type"] for e in doc["events"]] == [e.type for e in curve.events]

@@ -114,7 +114,7 @@ def unstable_zones(curve: ResonanceCurve) -> list[Zone]:
             i += 1
             continue
         j = i
-        while j + 1 < n and not curve.stable[j + 1]:
+        while j + 1 < n and not curve.stable[j + 1] and curve.piece[j + 1] == curve.piece[i]:
             j += 1
         start_types = events_at.get(i - 1, []) + events_at.get(i, [])
         end_types = events_at.get(j, []) + events_at.get(j + 1, [])

@@ -116,6 +116,15 @@ class ResonanceCurve:
     multipliers: list = field(repr=False)
     events: list
     raw: dict = field(default_factory=dict)
+    piece: np.ndarray | None = None
+
+    def __post_init__(self):
+        if self.piece is None:
+            object.__setattr__(self, "piece", np.zeros(len(self.V), int))
+
+    @property
+    def n_pieces(self) -> int:
+        return int(self.piece.max()) + 1 if len(self.piece) else 0
 
     def events_of(self, kind: str) -> list[Event]:
         return [e for e in self.events if e.type == kind]
@@ -123,7 +132,68 @@ class ResonanceCurve:
     def with_events(self, events: list[Event]) -> "ResonanceCurve":
         ordered = sorted(events, key=lambda e: (e.index, e.V))
         return ResonanceCurve(self.model, self.parameters, self.V, self.amplitude, self.stable,
-                              self.branch, self.point, self.multipliers, ordered, self.raw)
+                              self.branch, self.point, self.multipliers, ordered, self.raw, self.piece)
+
+    def passes_through(self, V: float, amplitude: float, V_scale: float, amp_scale: float, tol: float = 2e-3) -> bool:
+        """Whether the curve passes within `tol` of the point (V, amplitude), distances in
+        V measured in units of `V_scale` and amplitudes of `amp_scale` (e.g. the sweep's
+        range and amp_max): the test that a seed orbit lies on a piece already found."""
+        p = np.array([V / V_scale, amplitude / amp_scale])
+        for k in range(self.n_pieces):
+            idx = np.flatnonzero(self.piece == k)
+            xy = np.column_stack([self.V[idx] / V_scale, self.amplitude[idx] / amp_scale])
+            if len(xy) == 1:
+                if np.linalg.norm(xy[0] - p) <= tol:
+                    return True
+                continue
+            a, ab = xy[:-1], xy[1:] - xy[:-1]
+            t = np.clip(np.einsum("ij,ij->i", p - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300), 0, 1)
+            if np.min(np.linalg.norm(a + t[:, None] * ab - p, axis=1)) <= tol:
+                return True
+        return False
+
+
+def join_runs(parts: list[tuple["ResonanceCurve", bool]]) -> "ResonanceCurve":
+    """One piece from the runs that continue it, each (curve, reversed): a backward run
+    is reversed so that the piece runs in one direction; the seed orbit that both runs
+    start from is kept once."""
+    V, amp, stable, br, pt, mult, events = [], [], [], [], [], [], []
+    for k, (c, rev) in enumerate(parts):
+        n = len(c.V)
+        order = np.arange(n)[::-1] if rev else np.arange(n)
+        if k > 0 and not rev:
+            order = order[1:]          # the seed point, already there from the reversed run
+        offset = len(V)
+        position = {int(i): offset + j for j, i in enumerate(order)}
+        V += c.V[order].tolist(); amp += c.amplitude[order].tolist(); stable += c.stable[order].tolist()
+        br += c.branch[order].tolist(); pt += c.point[order].tolist(); mult += [c.multipliers[i] for i in order]
+        for e in c.events:
+            if e.index in position:
+                # an event between points i and i+1 of a reversed run sits between j-1 and j
+                idx = position[e.index] - (1 if rev and position[e.index] > offset else 0)
+                events.append(Event(e.type, e.V, e.amplitude, e.multipliers, idx, e.source, e.piece, e.label))
+    first = parts[0][0]
+    return ResonanceCurve(first.model, first.parameters, np.array(V, float), np.array(amp, float),
+                          np.array(stable, bool), np.array(br, int), np.array(pt, int), mult,
+                          sorted(events, key=lambda e: (e.index, e.V)), {})
+
+
+def combine_pieces(pieces: list["ResonanceCurve"], raw: dict | None = None) -> "ResonanceCurve":
+    """All pieces of a curve in one object: arrays concatenated, `piece` numbering them,
+    every event told its piece."""
+    if len(pieces) == 1:
+        p = pieces[0]
+        return ResonanceCurve(p.model, p.parameters, p.V, p.amplitude, p.stable, p.branch, p.point,
+                              p.multipliers, p.events, dict(raw or {}), np.zeros(len(p.V), int))
+    cat = lambda name: np.concatenate([getattr(p, name) for p in pieces])
+    events, offset = [], 0
+    for k, p in enumerate(pieces):
+        events += [Event(e.type, e.V, e.amplitude, e.multipliers, e.index + offset, e.source, k, e.label) for e in p.events]
+        offset += len(p.V)
+    first = pieces[0]
+    return ResonanceCurve(first.model, first.parameters, cat("V"), cat("amplitude"), cat("stable"), cat("branch"),
+                          cat("point"), [m for p in pieces for m in p.multipliers], events, dict(raw or {}),
+                          np.concatenate([np.full(len(p.V), k) for k, p in enumerate(pieces)]))
 
 
 def nontrivial_multipliers(multipliers: np.ndarray) -> np.ndarray:
@@ -188,6 +258,8 @@ def unlocated_changes(curve: ResonanceCurve) -> list[StabilityChange]:
     explained = {e.index for e in curve.events} | {e.index + 1 for e in curve.events}
     changes = []
     for i in range(len(curve.V) - 1):
+        if curve.piece[i] != curve.piece[i + 1]:
+            continue
         if curve.stable[i] != curve.stable[i + 1] and (i + 1) not in explained and i not in explained:
             kind = critical_kind(curve.multipliers[i], curve.multipliers[i + 1])
             changes.append(StabilityChange(i, (float(curve.V[i]), float(curve.V[i + 1])), kind))
@@ -195,8 +267,9 @@ def unlocated_changes(curve: ResonanceCurve) -> list[StabilityChange]:
 
 
 def write_curve_csv(curve: ResonanceCurve, path: Path) -> None:
-    """``curve.csv``: V, amplitude, stable, branch, point (one row per continuation point)."""
-    lines = ["V,amplitude,stable,branch,point"]
-    lines += [f"{v!r},{a!r},{int(s)},{b},{p}" for v, a, s, b, p in
-              zip(curve.V.tolist(), curve.amplitude.tolist(), curve.stable.tolist(), curve.branch.tolist(), curve.point.tolist())]
+    """``curve.csv``: V, amplitude, stable, branch, point, piece (one row per continuation point)."""
+    lines = ["V,amplitude,stable,branch,point,piece"]
+    lines += [f"{v!r},{a!r},{int(s)},{b},{p},{k}" for v, a, s, b, p, k in
+              zip(curve.V.tolist(), curve.amplitude.tolist(), curve.stable.tolist(), curve.branch.tolist(),
+                  curve.point.tolist(), curve.piece.tolist())]
     Path(path).write_text("\n".join(lines) + "\n")

@@ -9,6 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Callable
 
+from ..mechanisms.four_bar import four_bar
 from ..mechanisms.slider_crank import slider_crank
 from .auto_c import ModelSpec
 
@@ -31,6 +32,15 @@ gamma = q1/L (eq. 22), floating frame from the crank pin, foreshortening of the 
 slider of mass M = Ms/(mbar L) under the force F; the paper's simplified kinetic energy
 (eq. 24-25).  Non-dimensional (eq. 34): V = crank speed / first natural frequency of
 the pinned-pinned rod, mu1 the modal damping of eq. 35.  Equations (35)-(39)."""
+
+
+_FOUR_BAR_DESCRIPTION = """\
+Four-bar linkage with a flexible coupler (Beale & Lee 1996, section 4.2, Fig. 7): rigid
+crank R1 = a1/L at constant speed (counter-clockwise, crank angle u from the ground
+line), pinned-pinned coupler with one bending mode gamma = mid-span deflection / L and
+its floating frame from the crank pin A to the follower pin B, foreshortening, the
+simplified kinetic energy of the slider-crank; rigid follower R3 = a3/L, a slender rod
+of mass M = m3/(mbar L) pivoted at (R4, 0); open assembly (B above the ground line)."""
 
 
 def _entries() -> dict[str, CatalogEntry]:
@@ -62,6 +72,20 @@ def _entries() -> dict[str, CatalogEntry]:
                     "one bending mode\ngamma = q1/L (eq. 22)",
                     "two bending modes\ngamma1, gamma2 (eq. 22 extended to sin(2 pi x/L))",
                 ),
+            ),
+            homotopy="R1",
+            continuation="V",
+        ),
+        "four_bar": CatalogEntry(
+            build=four_bar,
+            kwargs={"n_modes": 1},
+            spec=ModelSpec(
+                name="four_bar",
+                origin="flexmech_auto.mechanisms.four_bar:four_bar(n_modes=1, direction=1, branch='open')",
+                start={"R1": 0.0, "V": 0.1},
+                start_note="gamma = 0 with the linkage at rest is an exact periodic orbit at R1 = 0;\n"
+                " * a homotopy in R1 carries it to the requested crank length.",
+                description=_FOUR_BAR_DESCRIPTION,
             ),
             homotopy="R1",
             continuation="V",

@@ -26,7 +26,6 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass, field
 from functools import lru_cache
-from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
@@ -42,6 +41,7 @@ INDICES_PER_LINE = 20  # (20I5) for the free-parameter indices
 INDEX_WIDTH = 5
 HEADER_FIELDS_OLD = 12  # AUTO up to 2000: IBR ... NPAR
 HEADER_FIELDS = 16  # AUTO-07p adds NPARI NDIM IPS IPRIV
+_HEADER_WIDTHS = (93, 72)  # characters of (6I6,I8,I6,I8,7I5) and of the old (...,3I5)
 
 
 class SolutionHeader(NamedTuple):
@@ -162,7 +162,7 @@ def read_fort8(path: str | os.PathLike, *, allow_empty: bool = False) -> list[So
         that is not AUTO's, a block whose size disagrees with its header, a value that is
         not a number.
     """
-    return parse_fort8(Path(path).read_bytes(), source=str(path), allow_empty=allow_empty)
+    return parse_fort8(_read_array(path), source=str(path), allow_empty=allow_empty)
 
 
 class _Layout(NamedTuple):
@@ -231,10 +231,99 @@ def _parse_header(line: bytes, source: str, line_no: int) -> SolutionHeader:
     return h
 
 
-def parse_fort8(data: bytes | str, source: str = "<fort.8>", *, allow_empty: bool = False) -> list[Solution]:
-    """`read_fort8` of in-memory contents."""
+def parse_fort8(data: bytes | str | np.ndarray, source: str = "<fort.8>", *,
+                allow_empty: bool = False) -> list[Solution]:
+    """`read_fort8` of in-memory contents (bytes, str, or a uint8 array of the bytes)."""
     if isinstance(data, str):
         data = data.encode()
+    origin = data if isinstance(data, np.ndarray) else np.frombuffer(data, np.uint8)
+    try:
+        return _parse_fast(origin)
+    except _Fallback:
+        pass
+    data = origin.tobytes() if isinstance(data, np.ndarray) else data
+    return _parse_careful(data, source, allow_empty)
+
+
+def _read_array(path: str | os.PathLike) -> np.ndarray:
+    """The file's bytes in a numpy array (one read, no intermediate bytes object)."""
+    with open(path, "rb", buffering=0) as f:
+        size = os.fstat(f.fileno()).st_size
+        buf = np.empty(size, np.uint8)
+        got = f.readinto(memoryview(buf)) if size else 0
+        while got < size:  # short reads (pipes, network file systems)
+            more = f.readinto(memoryview(buf)[got:])
+            if not more:
+                return buf[:got]
+            got += more
+    return buf
+
+
+class _Fallback(Exception):
+    """The fast path met something it does not handle; the careful path decides."""
+
+
+def _parse_fast(origin: np.ndarray) -> list[Solution]:
+    """Solutions of a file written exactly in AUTO's layout, decoded in bulk.
+
+    Every byte is checked (header integers, indentation, line ends, number fields), but
+    nothing is reported: any deviation raises _Fallback and `_parse_careful` reads the
+    file again, line by line where needed, and raises the ParseError with its line.
+    """
+    n = origin.size
+    if n == 0 or origin[-1] != 0x0A:
+        raise _Fallback
+    records = []
+    pos, line_no = 0, 1
+    while pos < n:
+        eol = -1
+        for width in _HEADER_WIDTHS:  # AUTO's header lines are 93 (or 72) characters
+            if pos + width < n and origin[pos + width] == 0x0A:
+                eol = pos + width
+                break
+        if eol < 0:
+            raise _Fallback
+        try:
+            header = _parse_header(origin[pos:eol].tobytes(), "", line_no)
+        except ParseError:
+            raise _Fallback from None
+        direction = _has_direction(header)
+        layout = _layout(header.NAR, header.NTPL, header.NFPR, header.NPAR, direction)
+        end = eol + 1 + layout.n_bytes
+        if layout.n_lines != header.NROWPR or end > n or origin[end - 1] != 0x0A:
+            raise _Fallback
+        records.append((header, layout, pos, eol + 1 - pos, True, line_no, end))
+        line_no += 1 + header.NROWPR
+        pos = end
+    solutions: list[Solution] = []
+    for group, size in _groups(records):
+        try:
+            solutions.extend(_decode_group(origin, None, group, size, ""))
+        except (_NotCanonical, ParseError):
+            raise _Fallback from None
+    return solutions
+
+
+def _groups(records):
+    """Runs of consecutive canonical records with equal layout, at a constant stride."""
+    i = 0
+    while i < len(records):
+        _, layout, pos, hlen, canonical, _, _ = records[i]
+        if not canonical:
+            yield records[i:i + 1], None
+            i += 1
+            continue
+        size = hlen + layout.n_bytes
+        j = i + 1
+        while (j < len(records) and records[j][4] and records[j][1] == layout and records[j][3] == hlen
+               and records[j][2] == pos + (j - i) * size):
+            j += 1
+        yield records[i:j], size
+        i = j
+
+
+def _parse_careful(data: bytes, source: str, allow_empty: bool) -> list[Solution]:
+    """Every check with its ParseError; solutions not in AUTO's exact layout line by line."""
     check_text(data, source, allow_empty=allow_empty)
     if not data or data.isspace():
         return []
@@ -268,24 +357,14 @@ def parse_fort8(data: bytes | str, source: str = "<fort.8>", *, allow_empty: boo
 
     # 2. Decode groups of consecutive canonical records with equal layout and header length.
     solutions: list[Solution] = []
-    i = 0
-    while i < len(records):
-        header, layout, pos, hlen, canonical, first_line, end = records[i]
-        if not canonical:
-            solutions.append(_parse_record_lines(data, records[i], source))
-            i += 1
+    for group, size in _groups(records):
+        if size is None:
+            solutions.append(_parse_record_lines(data, group[0], source))
             continue
-        j = i + 1
-        size = hlen + layout.n_bytes
-        while (j < len(records) and records[j][4] and records[j][1] == layout and records[j][3] == hlen
-               and records[j][2] == pos + (j - i) * size):
-            j += 1
-        group = records[i:j]
         try:
             solutions.extend(_decode_group(origin, data, group, size, source))
         except _NotCanonical:
             solutions.extend(_parse_record_lines(data, rec, source) for rec in group)
-        i = j
     return solutions
 
 
@@ -337,6 +416,8 @@ def _decode_group(origin, data, group, size, source) -> list[Solution]:
                 else:
                     out[:, :, col:col + count] = decode_fields(fields, origin=origin)
             except FieldError as err:
+                if data is None:  # fast path: the careful path reports it
+                    raise _NotCanonical from None
                 raise ParseError(source, line_number(data, err.offset),
                                  f"{err}: not a number where AUTO writes one") from None
             col += count

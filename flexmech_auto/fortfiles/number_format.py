@@ -39,36 +39,46 @@ _SIGN, _LEAD, _POINT, _E, _EXP_SIGN = 1, 2, 3, 14, 15
 _FRACTION = range(4, 14)
 _EXPONENT = range(16, 19)
 _DECIMALS = len(_FRACTION)  # the mantissa integer is the value * 10**10
-_PADDED = 24  # each field is copied into 24 bytes = three aligned 64-bit words
-_CHUNK_FIELDS = 1 << 15  # fields decoded per numpy pass: keeps temporaries in cache
+_CHUNK_FIELDS = 1 << 13  # fields decoded per numpy pass: keeps the temporaries in L1/L2 cache
 _MAX_EXACT_POWER = 22  # 10**22 is the largest power of ten exactly representable in float64
 
 _ASCII_ZERO = ord("0")
 _MINUS, _PLUS, _SPACE = ord("-"), ord("+"), ord(" ")
 
 
-def _byte_mask(positions) -> np.ndarray:
-    mask = np.zeros(_PADDED, np.uint8)
-    mask[list(positions)] = 0xFF
-    return mask.view("<u8")
+# The kernel reads each field as three little-endian 64-bit words, straight from the file's
+# bytes (unaligned): A = bytes 0..7, B = bytes 8..15, C = bytes 11..18 (C overlaps B; it is
+# the last word that stays inside the field).
+#   A: ' '  sign d0  '.'  d1 d2 d3 d4      B: d5 d6 d7 d8 d9 d10 'E' exp-sign
+#   C: d8 d9 d10 'E' exp-sign e0 e1 e2
+_U = np.uint64
 
 
-def _byte_template(chars: dict[int, str]) -> np.ndarray:
-    tmpl = np.zeros(_PADDED, np.uint8)
-    for pos, ch in chars.items():
-        tmpl[pos] = ord(ch)
-    return tmpl.view("<u8")
+def _word(chars: dict[int, int]) -> np.uint64:
+    b = np.zeros(8, np.uint8)
+    for pos, value in chars.items():
+        b[pos] = value
+    return _U(b.view("<u8")[0])
 
 
-_DIGIT_MASK = _byte_mask([_LEAD, *_FRACTION, *_EXPONENT])
-_FIXED_MASK = _byte_mask([0, _POINT, _E])
-_FIXED_CHARS = _byte_template({0: " ", _POINT: ".", _E: "E"})
-# Scale tables indexed by 999 + signed three-digit exponent: value = m * MUL / DIV.
+def _mask(positions) -> np.uint64:
+    return _word({p: 0xFF for p in positions})
+
+
+_A_DIGITS, _B_DIGITS, _C_DIGITS = _mask([2, 4, 5, 6, 7]), _mask(range(6)), _mask([5, 6, 7])
+_A_FIXED, _A_CHARS = _mask([0, 3]), _word({0: ord(" "), 3: ord(".")})
+_B_FIXED, _B_CHARS = _mask([6]), _word({6: ord("E")})
+_HIGH_NIBBLES = _U(0xF0F0F0F0F0F0F0F0)
+_SIXES = _U(0x0606060606060606)
+_THREES = _U(0x3333333333333333)
+_ZEROS = _U(0x3030303030303030)  # eight ASCII '0'
+# Scale tables indexed by 999 + signed three-digit exponent: value = m * MUL / DIV, with
+# MUL = NaN where |k| > 22 (not exact: those fields take the slow path).
 _EXP_OFFSET = 999
 _k = np.arange(-_EXP_OFFSET, _EXP_OFFSET + 1) - _DECIMALS
 _MUL = np.where((_k >= 0) & (_k <= _MAX_EXACT_POWER), 10.0 ** np.clip(_k, 0, _MAX_EXACT_POWER), 1.0)
+_MUL[np.abs(_k) > _MAX_EXACT_POWER] = np.nan
 _DIV = np.where((_k < 0) & (_k >= -_MAX_EXACT_POWER), 10.0 ** np.clip(-_k, 0, _MAX_EXACT_POWER), 1.0)
-_EXACT = np.abs(_k) <= _MAX_EXACT_POWER
 del _k
 
 # "1.2345-106" -> "1.2345E-106": a mantissa followed directly by a signed exponent.
@@ -133,36 +143,42 @@ def _iter_boxes(shape: tuple[int, ...], limit: int):
                 yield (slice(i, i + 1),) + rest
 
 
-def _decode_canonical(P: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Values of padded fields `P` (n, 24) uint8 and a mask of those in canonical form."""
-    Q = P - np.uint8(_ASCII_ZERO)  # digits become 0..9; everything else is > 9
-    not_digit = (Q > 9).view("<u8")  # (n, 3) words, 0xFF..-free where bytes are digits
-    W = P.view("<u8")
-    Qw = Q.view("<u8")
-    bad = (not_digit[:, 0] & _DIGIT_MASK[0]) | ((W[:, 0] ^ _FIXED_CHARS[0]) & _FIXED_MASK[0])
-    bad |= (not_digit[:, 1] & _DIGIT_MASK[1]) | ((W[:, 1] ^ _FIXED_CHARS[1]) & _FIXED_MASK[1])
-    bad |= not_digit[:, 2] & _DIGIT_MASK[2]
-    sign = P[:, _SIGN]
-    negative = sign == _MINUS
-    exp_sign = P[:, _EXP_SIGN].astype(np.int32)
-    good = (bad == 0) & (negative | (sign == _SPACE)) & ((exp_sign == _PLUS) | (exp_sign == _MINUS))
-    # fraction digits 1..8 (bytes 4..11) as one little-endian word, combined pairwise (SWAR)
-    x = (Qw[:, 0] >> np.uint64(32)) | (Qw[:, 1] << np.uint64(32))
-    x = x * np.uint64(10) + (x >> np.uint64(8))
-    x &= np.uint64(0x00FF00FF00FF00FF)
-    x = x * np.uint64(100) + (x >> np.uint64(16))
-    x &= np.uint64(0x0000FFFF0000FFFF)
-    x = x * np.uint64(10000) + (x >> np.uint64(32))
-    x &= np.uint64(0xFFFFFFFF)
-    last2 = Q[:, 12] * np.uint8(10) + Q[:, 13]  # fraction digits 9 and 10 (at most 99)
-    m = Q[:, _LEAD] * 1e10 + x * 100.0 + last2  # exact: an integer below 10**11 < 2**53
-    e3 = Q[:, 16].astype(np.int32) * 100 + Q[:, 17].astype(np.int32) * 10 + Q[:, 18]
-    idx = (np.int32(_PLUS + 1) - exp_sign) * e3 + _EXP_OFFSET  # '+' -> +e3, '-' -> -e3
-    np.clip(idx, 0, 2 * _EXP_OFFSET, out=idx)
-    v = m * _MUL[idx]
-    v /= _DIV[idx]
+def _digits(w: np.ndarray, mask: np.uint64) -> np.ndarray:
+    """True where every byte of `w` selected by `mask` is an ASCII digit (no carries
+    cross into a selected byte unless a byte >= 0xFA is present, which fails anyway)."""
+    high = _HIGH_NIBBLES & mask
+    return ((w & high) | (((w + _SIXES) & high) >> _U(4))) == (_THREES & mask)
+
+
+def _decode_canonical(A: np.ndarray, B: np.ndarray, C: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Values of fields given as their words A, B, C (contiguous uint64, see above), and a
+    mask of the fields in canonical ES19.10E3 form with an exactly representable scale."""
+    sign = (A >> _U(8)) & _U(0xFF)
+    negative = sign == _U(_MINUS)
+    exp_sign = (B >> _U(56)).view(np.int64)
+    good = ((A & _A_FIXED) == _A_CHARS) & ((B & _B_FIXED) == _B_CHARS)
+    good &= _digits(A, _A_DIGITS) & _digits(B, _B_DIGITS) & _digits(C, _C_DIGITS)
+    good &= (negative | (sign == _U(_SPACE))) & ((exp_sign == _PLUS) | (exp_sign == _MINUS))
+    # fraction digits d1..d8 as one word, combined pairwise (SWAR): 8 decimal digits
+    x = ((A >> _U(32)) | (B << _U(32))) - _ZEROS
+    x = x * _U(10) + (x >> _U(8))
+    x &= _U(0x00FF00FF00FF00FF)
+    x = x * _U(100) + (x >> _U(16))
+    x &= _U(0x0000FFFF0000FFFF)
+    x = x * _U(10000) + (x >> _U(32))
+    x &= _U(0xFFFFFFFF)
+    t = B - _ZEROS
+    last2 = ((t >> _U(32)) & _U(0xFF)) * _U(10) + ((t >> _U(40)) & _U(0xFF))  # d9 d10
+    lead = ((A >> _U(16)) & _U(0xFF)) - _U(_ASCII_ZERO)  # d0
+    m = (lead * _U(10 ** _DECIMALS) + x * _U(100) + last2).view(np.int64).astype(np.float64)  # exact: < 2**53
+    t = (C >> _U(40)) - _U(0x303030)  # exponent digits e0 e1 e2
+    pair = t * _U(10) + (t >> _U(8))
+    e3 = ((pair & _U(0xFF)) * _U(10) + ((t >> _U(16)) & _U(0xFF))).view(np.int64)
+    idx = e3 * (_PLUS + 1 - exp_sign) + _EXP_OFFSET  # '+' (43) -> +e3, '-' (45) -> -e3
+    v = m * np.take(_MUL, idx, mode="clip")
+    v /= np.take(_DIV, idx, mode="clip")
+    good &= v == v  # NaN: a scale that is not exact
     np.negative(v, out=v, where=negative)
-    good &= _EXACT[idx]
     return v, good
 
 
@@ -172,8 +188,8 @@ def decode_fields(view: np.ndarray, *, origin: np.ndarray | None = None) -> np.n
     Parameters
     ----------
     view : ndarray of uint8, shape (..., 19)
-        The characters of each field (any strides: typically a strided view into the
-        bytes of a whole file).
+        The characters of each field (any strides, contiguous along the last axis:
+        typically a strided view into the bytes of a whole file).
     origin : ndarray of uint8, optional
         The array `view` points into; used to report the byte offset of a bad field.
 
@@ -188,28 +204,28 @@ def decode_fields(view: np.ndarray, *, origin: np.ndarray | None = None) -> np.n
     """
     if view.shape[-1] != FIELD_WIDTH:
         raise ValueError(f"fields must be {FIELD_WIDTH} characters wide, got {view.shape[-1]}")
+    if view.strides[-1] != 1:
+        view = np.ascontiguousarray(view)
     lead = view.shape[:-1]
     out = np.empty(lead, np.float64)
     if out.size == 0:
         return out
-    pad = np.zeros((min(out.size, _CHUNK_FIELDS), _PADDED), np.uint8)
+    # the three words of every field, as (unaligned) uint64 views of the same bytes
+    words = [view[..., a:a + 8].view("<u8")[..., 0] for a in (0, 8, 11)]
     for box in _iter_boxes(lead, _CHUNK_FIELDS):
-        sub = view[box]
-        sub_lead = sub.shape[:-1]
-        k = math.prod(sub_lead)
-        if k > pad.shape[0]:
-            pad = np.zeros((k, _PADDED), np.uint8)
-        P = pad[:k]
-        np.copyto(P.reshape(sub_lead + (_PADDED,))[..., :FIELD_WIDTH], sub)
-        values, good = _decode_canonical(P)
+        A, B, C = (np.ascontiguousarray(w[box]).reshape(-1) for w in words)
+        values, good = _decode_canonical(A, B, C)
         if not good.all():
+            sub = view[box]
+            flat = sub.reshape(-1, FIELD_WIDTH) if sub.flags.c_contiguous else None
             for i in np.flatnonzero(~good):
-                token = P[i, :FIELD_WIDTH].tobytes()
+                idx = np.unravel_index(i, sub.shape[:-1])
+                token = (flat[i] if flat is not None else sub[idx]).tobytes()
                 try:
                     values[i] = parse_number(token)
                 except ValueError:
                     raise FieldError(token.strip(), _offset_of(sub, i, origin)) from None
-        out[box] = values.reshape(sub_lead)
+        out[box] = values.reshape(out[box].shape)
     return out
 
 

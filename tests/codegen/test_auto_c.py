@@ -48,6 +48,19 @@ def test_generated_c_compiles_without_warnings(name, auto_install, tmp_path):
     assert "warning" not in proc.stderr, proc.stderr
 
 
+# Parameter ranges for random states, per parameter name (a four-bar's R1 stays a
+# Grashof crank for R3, R4 in these ranges).
+RANDOM_RANGES = {"R1": (0.01, 0.3), "V": (0.2, 1.5), "M": (0.5, 10), "mu1": (0, 0.2), "F": (-1, 1),
+                 "R3": (0.6, 0.95), "R4": (0.85, 1.0)}
+
+
+def _random_parameters(eom, rng):
+    values = {p.name: rng.uniform(*RANDOM_RANGES[p.name]) for p in eom.parameters}
+    if "R3" in values:   # keep the four-bar a crank-rocker: the crank the shortest link
+        values["R1"] = min(values["R1"], 0.15)
+    return values
+
+
 class PartitionedReference:
     """Paper section 3 in numpy, from the same symbolic equations: Newton (scipy) on Phi for
     the dependent coordinates, their velocities from Phi_q q' = -Phi_u, then eq. 14 by
@@ -74,7 +87,10 @@ class PartitionedReference:
         def args(q, qd):
             return [u, *q, *qd, *params]
 
-        guess = np.zeros(n_d)
+        rigid = [sp.lambdify([self.eom.time] + [p.symbol for p in self.eom.parameters], self.eom.assembly_guess[d])
+                 for d in self.eom.dependent]
+        guess = np.array([g(u, *params) for g in rigid], float)   # the rigid assembly, as FUNC starts
+
         def residual(x):
             return np.asarray(self.phi(*args(np.r_[q_i, x], zeros)), float).ravel()
         x = scipy.optimize.fsolve(residual, guess, xtol=1e-13)
@@ -102,8 +118,7 @@ def test_generated_func_equals_independent_numpy_partitioning(name, auto_install
     rng = np.random.default_rng(7)
     n_i = len(eom.independent)
     for _ in range(50):
-        params = {"R1": rng.uniform(0.01, 0.3), "V": rng.uniform(0.2, 1.5), "M": rng.uniform(0.5, 10),
-                  "mu1": rng.uniform(0, 0.2), "F": rng.uniform(-1, 1)}
+        params = _random_parameters(eom, rng)
         values = [params[p.name] for p in eom.parameters]
         crank = rng.uniform(-np.pi, np.pi)
         q_i, qd_i = rng.uniform(-0.2, 0.2, n_i), rng.uniform(-0.5, 0.5, n_i)
@@ -136,7 +151,8 @@ def test_generated_analytic_dfdu_matches_central_differences(name, auto_install,
     # differences of FUNC, h = 1e-6, at 20 random states off the oscillator's circle too;
     # the difference is truncation and rounding, < 1e-7 absolute.
     entry = catalog_entry(name)
-    layout = layout_of(derive_eom(entry.build(**entry.kwargs)))
+    eom = derive_eom(entry.build(**entry.kwargs))
+    layout = layout_of(eom)
     lib = build_shared_library(ROOT / "auto_models" / name / f"{name}.c", tmp_path, install=auto_install,
                                extra_sources=[CSRC / "fm_linalg.c", CSRC / "fm_newton.c"], include_dirs=[CSRC])
     func = NativeFunc(lib, layout.ndim, layout.npar)
@@ -144,8 +160,8 @@ def test_generated_analytic_dfdu_matches_central_differences(name, auto_install,
     n_i = (layout.ndim - 2) // 2
     for _ in range(20):
         par = np.zeros(layout.npar)
-        for pname, lo, hi in (("R1", 0.01, 0.3), ("V", 0.2, 1.5), ("M", 0.5, 10), ("mu1", 0, 0.2), ("F", -1, 1)):
-            par[layout.parameter_slot(pname)] = rng.uniform(lo, hi)
+        for pname, value in _random_parameters(eom, rng).items():
+            par[layout.parameter_slot(pname)] = value
         crank, radius = rng.uniform(-np.pi, np.pi), rng.uniform(0.9, 1.1)
         state = np.r_[rng.uniform(-0.2, 0.2, n_i), rng.uniform(-0.5, 0.5, n_i), radius * np.sin(crank), radius * np.cos(crank)]
         f, dfdu = func.jacobian(state, par)

@@ -74,6 +74,12 @@ DEMO_STAGES: dict[str, tuple[Stage, ...]] = {
               script="r2 = run(r1('HB1'),IPS=2,ICP=[1,11])"),
         Stage("tor3", "tor2", ("tor2", "BP", 1), dict(ISW=-1, NMX=90),
               script="r3 = run(r2('BP1'),ISW=-1,NMX=90)"),
+        # torus curve in two parameters: extended system (10 values per mesh point, two
+        # lines each in fort.8) and two-parameter type codes (80 + type) in fort.7
+        Stage("tor4", "tor3", ("tor3", "TR", 1),
+              dict(ICP=[1, 2, 11], ISW=2, ILP=0, ISP=0, NPR=25, NMX=30, DS=0.05, DSMAX=0.1),
+              script="r4 = run(r3('TR1'),ICP=[1,2,11],ISW=2,ILP=0,ISP=0,NPR=25,NMX=100,DS=0.05,DSMAX=0.1)"),
+        Stage("tor5", "tor4", ("tor4", "", -1), dict(ITNW=7), script="r5 = run(r4,ITNW=7)"),
     ),
     "pd1": (  # parabolic PDE: time integration (IPS=16) and stationary states (IPS=17)
         Stage("pd11", "c.pd1", script="r1 = run(e=pgm,c=pgm)"),
