@@ -28,7 +28,7 @@ else
   AUTO_TARGET := check-auto-dir
 endif
 
-.PHONY: all venv auto check-auto-dir gfortran test test-fast slider_crank experiment boundaries bench models check-generated clean distclean ref-venv
+.PHONY: all venv auto check-auto-dir gfortran test test-fast slider_crank four_bar experiment boundaries bench models check-generated clean distclean ref-venv
 
 all: test
 
@@ -110,6 +110,10 @@ experiment: venv auto
 boundaries: venv auto
 	$(PY) -m flexmech_auto boundaries slider_crank --set M=2 --set mu1=0.085 --R1 0.01:0.25 \
 	  --V-min 0.2 --V-max 1.4 --out results/slider_crank/boundaries
+
+## four_bar: the paper's section 4.2 (Figs. 8, 9, 10) into results/four_bar/.
+four_bar: venv auto
+	$(PY) -m flexmech_auto four-bar-study --out results/four_bar
 
 ## bench: speed measured side by side in one run.
 bench: venv auto ref-venv

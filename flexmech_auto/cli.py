@@ -122,6 +122,53 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
     return 0
 
 
+def _write_text_atomic(path: Path, text: str) -> None:
+    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
+def _cmd_four_bar_study(args: argparse.Namespace) -> int:
+    """Paper section 4.2: Fig. 8 (R1 = 0.04, 0.08), Fig. 9 (R1-V boundaries), Fig. 10 (R3)."""
+    from .analysis.boundaries import unstable_zones
+    from .pipeline import compute_boundaries, compute_curve
+    from .plotting import plot_boundaries, plot_resonance_curves
+    from .reference import FOUR_BAR_FIG8, FOUR_BAR_FIG10
+
+    install = AutoInstall.locate(args.auto_dir)
+    out = Path(args.out)
+    conventions = "counter-clockwise crank, open assembly (B above the ground line)"
+    fig8 = []
+    for R1 in FOUR_BAR_FIG8["R1"]:
+        values = {**FOUR_BAR_FIG8["fixed"], "R1": R1}
+        fig8.append(compute_curve("four_bar", values, 0.1, 1.35, out / "fig8" / f"R1_{R1:g}", install=install))
+    plot_resonance_curves(fig8, out / "fig8_resonance_curves.png",
+                          f"Four-bar, R3 = 0.7, R4 = 0.9, M = 2, mu1 = 0.01 (paper Fig. 8)\n{conventions}",
+                          labels=[f"R1 = {c.parameters['R1']:g}" for c in fig8])
+    grid = [round(0.01 * k, 10) for k in range(1, 13)]
+    bounds = compute_boundaries("four_bar", FOUR_BAR_FIG8["fixed"], grid, 0.2, 1.35, out / "fig9_boundaries",
+                                workers=args.workers, install=install)
+    zones = [z for c in bounds.curves for z in unstable_zones(c)]
+    plot_boundaries(bounds, zones, out / "fig9_boundaries.png",
+                    f"Four-bar instability zones, R3 = 0.7, R4 = 0.9, M = 2 (paper Fig. 9)\n{conventions}", label_R1=0.08)
+    fig10 = []
+    for R3 in FOUR_BAR_FIG10["R3"]:
+        values = {**FOUR_BAR_FIG10["fixed"], "R3": R3}
+        fig10.append(compute_curve("four_bar", values, 0.1, 1.35, out / "fig10" / f"R3_{R3:g}", install=install))
+    plot_resonance_curves(fig10, out / "fig10_resonance_curves.png",
+                          f"Four-bar, R1 = 0.06, R4 = 0.90714, M = 0.8143 (paper Fig. 10)\n{conventions}",
+                          labels=[f"R3 = {c.parameters['R3']:g}" for c in fig10])
+    lines = ["| figure | case | event | V | amplitude | piece |", "|---|---|---|---|---|---|"]
+    for fig, curves, key in (("8", fig8, "R1"), ("10", fig10, "R3")):
+        for c in curves:
+            for e in c.events:
+                lines.append(f"| {fig} | {key} = {c.parameters[key]:g} | {e.type} | {e.V:.5f} | {e.amplitude:.4f} | {e.piece} |")
+    _write_text_atomic(out / "events.md", f"Four-bar events ({conventions}).\n\n" + "\n".join(lines) + "\n")
+    print("\n".join(lines))
+    print(f"wrote {out}/fig8_resonance_curves.png, fig9_boundaries.png, fig10_resonance_curves.png, events.md")
+    return 0
+
+
 def _cmd_slider_crank_study(args: argparse.Namespace) -> int:
     from .analysis.paper import compare_with_paper, comparison_table
     from .pipeline import compute_curve
@@ -196,6 +243,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--M", type=float, default=None, help="mass ratio (default: the paper's 9.2)")
     p.add_argument("--workers", type=int, default=None)
     p.set_defaults(func=_cmd_experiment)
+
+    p = sub.add_parser("four-bar-study", help="the paper's section 4.2: Figs. 8, 9 and 10")
+    p.add_argument("--out", default="results/four_bar")
+    p.add_argument("--workers", type=int, default=None)
+    p.set_defaults(func=_cmd_four_bar_study)
 
     p = sub.add_parser("slider-crank-study", help="the paper's Fig. 4 (section 4.1.1) with a table against the paper")
     p.add_argument("--out", default="results/slider_crank")

@@ -172,6 +172,8 @@ def compute_curve(
             c2 = c2.with_(DS=sign * abs(c2.DS))
             r2 = run_auto(model.executable, _write_constants(raw / f"c.in.{run_name}", c2), raw, run_name, restart=r1.s)
             seconds += r2.seconds
+            if r2.stopped:
+                say(f"[{name}]   {run_name}: {r2.stopped}; the piece ends at the last good point")
             raw_files.update({f"b.{run_name}": r2.b, f"s.{run_name}": r2.s, f"d.{run_name}": r2.d})
             sub = resonance_curve(name, params, read_fort7(r2.b), read_fort9(r2.d), continuation=cont,
                                   amplitude=amp_name, source=run_name)
@@ -437,7 +439,10 @@ def compute_locus(model: Model, curve: ResonanceCurve, event: Event, bounds: dic
         run = run_auto(model.executable, _write_constants(out / f"c.in.{tag}.{'+' if sign > 0 else '-'}", c), out,
                        f"{tag}.{'fw' if sign > 0 else 'bw'}", restart=start.s)
         for b in read_fort7(run.b):
-            pieces.append((sign, b.column(entry.homotopy), b.column(entry.continuation), b.column(model.layout.amplitude_name)))
+            cols = [b.column(entry.homotopy), b.column(entry.continuation), b.column(model.layout.amplitude_name)]
+            bad = np.flatnonzero(~np.all(np.isfinite(cols), axis=0))
+            n = int(bad[0]) if len(bad) else len(cols[0])     # up to AUTO's first NaN point
+            pieces.append((sign, *(c[:n] for c in cols)))
     bw = [p for p in pieces if p[0] < 0]
     fw = [p for p in pieces if p[0] > 0]
     R1 = np.concatenate([p[1][::-1] for p in bw] + [p[1] for p in fw])

@@ -47,3 +47,17 @@ SLIDER_CRANK_M2 = (
 # Section 4.1.1 (Fig. 5 text): the order of bifurcations along the backbone at R1 = 0.15,
 # J = jump (LP), P = period doubling (PD): J1-J2-P3-P4-J5-J6-P7.
 SLIDER_CRANK_M2_R1_015_ORDER = ("LP", "LP", "PD", "PD", "LP", "LP", "PD")
+
+
+# Section 4.2 (four-bar with a flexible coupler): the paper reports figures only.
+# Fig. 8 and Fig. 9: R1 = 0.04 and 0.08 (Fig. 9 over R1), R3 = 0.7, R4 = 0.9, M = 2, mu1 = 0.01.
+FOUR_BAR_FIG8 = {"R1": (0.04, 0.08), "fixed": {"R3": 0.7, "R4": 0.9, "M": 2.0, "mu1": 0.01}}
+# Fig. 10: R3 = 0.5, 0.7, 0.964286 with R1 = 0.06, R4 = 0.90714, M = 0.8143, mu1 = 0.01.
+FOUR_BAR_FIG10 = {"R3": (0.5, 0.7, 0.964286), "fixed": {"R1": 0.06, "R4": 0.90714, "M": 0.8143, "mu1": 0.01}}
+# The text's statements (sec. 4.2), checked on the computed curves by tests/test_four_bar_paper.py:
+FOUR_BAR_STATEMENTS = (
+    "jumps with a softening spring character (Figs. 8, 10)",
+    "a period-doubling boundary (Figs. 8, 9)",
+    "the larger crank induces a larger bending response in the coupler at a given V (Fig. 8)",
+    "a response that amplifies with followers of larger length (Fig. 10)",
+)

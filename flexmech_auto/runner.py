@@ -34,6 +34,8 @@ DEBIAN_AUTO_DIR = Path("/usr/lib/auto-07p")
 DEFAULT_OMP_THREADS = 1
 # Seconds one AUTO run may take before it is stopped and reported.
 DEFAULT_TIMEOUT = 600.0
+# How often a running AUTO's fort.7 is checked for NaN points.
+NAN_POLL_SECONDS = 0.05
 # The raw output files of a run, and the names AUTO's CLUI gives them (b./s./d.NAME).
 FORT_OUTPUTS = {"fort.7": "b", "fort.8": "s", "fort.9": "d"}
 
@@ -283,6 +285,7 @@ class RunResult:
     returncode: int
     seconds: float
     stdout: str = field(repr=False)
+    stopped: str = ""          # why the runner stopped AUTO early (NaN), if it did
 
     @property
     def b(self) -> Path:
@@ -351,19 +354,48 @@ def run_auto(
         shutil.copy(f, scratch / Path(f).name)
     env = dict(os.environ, OMP_NUM_THREADS=str(omp_threads))
     start = time.perf_counter()
-    try:
-        proc = subprocess.run(
-            [str(exe)], cwd=scratch, capture_output=True, text=True, timeout=timeout, env=env
-        )
-    except subprocess.TimeoutExpired as err:
-        out = (err.stdout or b"").decode(errors="replace") if isinstance(err.stdout, bytes) else (err.stdout or "")
-        _keep_outputs(scratch, workdir, name + ".timeout", out)
+    out_path, err_path = scratch / ".stdout", scratch / ".stderr"
+    with open(out_path, "wb") as out_f, open(err_path, "wb") as err_f:
+        proc = subprocess.Popen([str(exe)], cwd=scratch, stdout=out_f, stderr=err_f, env=env)
+        nan_at, timed_out, seen = None, False, 0
+        while True:
+            try:
+                proc.wait(timeout=NAN_POLL_SECONDS)   # returns as soon as AUTO exits
+                break
+            except subprocess.TimeoutExpired:
+                pass
+            if time.perf_counter() - start > timeout:
+                timed_out = True
+            else:
+                # AUTO does not stop when FUNC returns NaN (a mechanism that cannot assemble):
+                # it goes on writing NaN points.  Watch fort.7 and stop the run at the first.
+                nan_at, seen = _first_nan(scratch / "fort.7", seen)
+            if timed_out or nan_at is not None:
+                proc.kill()
+                proc.wait()
+                break
+        if nan_at is None and not timed_out:
+            nan_at, _ = _first_nan(scratch / "fort.7", seen)
+    output = out_path.read_bytes().decode(errors="replace") + err_path.read_bytes().decode(errors="replace")
+    out_path.unlink()
+    err_path.unlink()
+    seconds = time.perf_counter() - start
+    if timed_out:
+        _keep_outputs(scratch, workdir, name + ".timeout", output)
         raise AutoTimeoutError(
             f"AUTO run {name!r} ({exe.name}) exceeded {timeout:g} s; partial output kept in "
-            f"{workdir} as *.{name}.timeout. Last lines:\n{_tail(out)}"
-        ) from None
-    seconds = time.perf_counter() - start
-    output = proc.stdout + proc.stderr
+            f"{workdir} as *.{name}.timeout. Last lines:\n{_tail(output)}"
+        )
+    if nan_at is not None:
+        # The points before the first NaN are good: keep them under the run's own name,
+        # with fort.7 and fort.9 cut before the first NaN (the kill may also have cut a
+        # record in half).
+        _truncate_before_nan(scratch / "fort.7", separator=None)
+        _truncate_before_nan(scratch / "fort.9", separator=b"=====")
+        _keep_outputs(scratch, workdir, name, output)
+        return RunResult(workdir=workdir, name=name, returncode=0, seconds=seconds, stdout=output,
+                         stopped=f"AUTO produced NaN in fort.7 line {nan_at} and was stopped; "
+                                 f"FUNC said: {_flexmech_messages(output) or 'nothing'}")
     if proc.returncode != 0:
         _keep_outputs(scratch, workdir, name + ".failed", output)
         raise AutoRunError(
@@ -391,6 +423,44 @@ def _keep_outputs(scratch: Path, workdir: Path, name: str, output: str) -> None:
     os.replace(scratch / "stdout", workdir / f"stdout.{name}")
     os.replace(scratch / "fort.2", workdir / f"c.{name}")
     shutil.rmtree(scratch, ignore_errors=True)
+
+
+def _first_nan(fort7: Path, offset: int) -> tuple[int | None, int]:
+    """(line number of the first NaN in fort.7 at or after byte `offset`, new offset)."""
+    try:
+        with open(fort7, "rb") as f:
+            f.seek(offset)
+            chunk = f.read()
+    except FileNotFoundError:
+        return None, offset
+    end = chunk.rfind(b"\n") + 1          # only whole lines
+    pos = chunk.find(b"NaN", 0, end)
+    if pos < 0:
+        return None, offset + end
+    with open(fort7, "rb") as f:
+        line = f.read(offset + pos).count(b"\n") + 1
+    return line, offset + end
+
+
+def _truncate_before_nan(path: Path, separator: bytes | None) -> None:
+    """Cut a file before the line holding its first NaN; with `separator`, before the last
+    line starting with it that precedes the NaN (fort.9 separates points with '====')."""
+    if not path.is_file():
+        return
+    data = path.read_bytes()
+    pos = data.find(b"NaN")
+    if pos < 0:
+        end = data.rfind(b"\n") + 1
+    else:
+        end = data.rfind(b"\n", 0, pos) + 1
+        if separator is not None:
+            sep = data.rfind(b"\n" + separator, 0, end)
+            end = sep + 1 if sep >= 0 else 0
+    path.write_bytes(data[:end])
+
+
+def _flexmech_messages(output: str) -> str:
+    return " ".join(line.strip() for line in output.splitlines() if line.startswith("flexmech:"))
 
 
 def _tail(text: str, lines: int = 25) -> str:

@@ -104,3 +104,22 @@ def test_timeout_is_reported(auto_install, exe_cache, tmp_path):
                     .replace("DSMAX=  0.05", "DSMAX=  1e-4"))
     with pytest.raises(AutoTimeoutError, match="exceeded"):
         run_auto(exe, slow, tmp_path / "run", "slow", timeout=0.5)
+
+
+def test_auto_is_stopped_at_its_first_nan_point_and_keeps_what_came_before(auto_install, tmp_path):
+    # A FUNC that answers NaN beyond Omega = 1.1 (as a mechanism that cannot assemble once
+    # did): AUTO itself would go on writing NaN points to NMX; the runner stops it at the
+    # first one and keeps the good points, with fort.7 and fort.9 cut before the NaN.
+    src = tmp_path / "nan_oscillator.c"
+    text = (MODELS / "forced_oscillator.c").read_text()
+    text = text.replace("f[U_XDOT] = force * c - 2.0 * zeta * xdot - x;",
+                        "f[U_XDOT] = omega > 1.1 ? NAN : force * c - 2.0 * zeta * xdot - x;")
+    src.write_text(text)
+    exe = build_executable(src, auto_install, tmp_path / "cache")
+    result = run_auto(exe, MODELS / "c.forced_oscillator", tmp_path / "run", "nan", timeout=60)
+    assert "NaN" in result.stopped
+    (branch,) = read_fort7(result.b)
+    omega = branch.column("OMEGA")
+    assert np.all(np.isfinite(branch.data)) and 1.0 < omega.max() <= 1.1 + 0.05
+    from flexmech_auto.fortfiles import read_fort9
+    assert len(read_fort9(result.d)) > 0

@@ -4,7 +4,7 @@
  * GENERATED FILE -- DO NOT EDIT.
  *   generator    : flexmech_auto 0.1.0, flexmech_auto/codegen/auto_c.py
  *   model        : flexmech_auto.mechanisms.four_bar:four_bar(n_modes=1, direction=1, branch='open')
- *   content hash : sha256:7ed9c5acb9ec4d82b493e655ba94c02cfa16e6e85fe22dd261454da78578d631  (of everything below this header)
+ *   content hash : sha256:e557145006625c42e8c45df368e8d9a9780023e498d6e936e345ca3582afdf86  (of everything below this header)
  *   regenerate   : python -m flexmech_auto generate four_bar
  * ========================================================================== */
 /*
@@ -252,14 +252,18 @@ static void system_derivative(const Configuration *c, const double *tq, double t
     }
 }
 
-/* Report a failure once, make it visible to AUTO as NaN (AUTO ignores FUNC's return value). */
+/* Report a failure once, and answer AUTO with a huge finite residual.  AUTO ignores
+ * FUNC's return value, and NaN would defeat its convergence tests (it goes on writing
+ * NaN points); a residual of FM_FAILED_RESIDUAL makes its Newton iteration fail to
+ * converge, so AUTO halves the step from the last good orbit, as for any hard step. */
+#define FM_FAILED_RESIDUAL 1e20
 static int fail(const char *what, int status, double crank_angle, const double *q_indep, doublereal *f)
 {
     char detail[160];
     snprintf(detail, sizeof detail, "%s at crank angle u = %.6g, %s = %.6g",
              fm_status_name(status), crank_angle, "gamma", q_indep[0]);
     fm_report_failure(what, detail);
-    for (int i = 0; i < NDIM_MODEL; ++i) f[i] = NAN;
+    for (int i = 0; i < NDIM_MODEL; ++i) f[i] = FM_FAILED_RESIDUAL;
     return 1;
 }
 

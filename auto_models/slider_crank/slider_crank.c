@@ -4,7 +4,7 @@
  * GENERATED FILE -- DO NOT EDIT.
  *   generator    : flexmech_auto 0.1.0, flexmech_auto/codegen/auto_c.py
  *   model        : flexmech_auto.mechanisms.slider_crank:slider_crank(n_modes=1)
- *   content hash : sha256:ee5198f85c30a2bbf2a73ef7ac6ed53c315e10f3418caf1751759751a79fde48  (of everything below this header)
+ *   content hash : sha256:02cbf67e41e44068a0ad1c4a61cd310ef91aab7b57d43e675e792705139254ba  (of everything below this header)
  *   regenerate   : python -m flexmech_auto generate slider_crank
  * ========================================================================== */
 /*
@@ -223,14 +223,18 @@ static void system_derivative(const Configuration *c, const double *tq, double t
     }
 }
 
-/* Report a failure once, make it visible to AUTO as NaN (AUTO ignores FUNC's return value). */
+/* Report a failure once, and answer AUTO with a huge finite residual.  AUTO ignores
+ * FUNC's return value, and NaN would defeat its convergence tests (it goes on writing
+ * NaN points); a residual of FM_FAILED_RESIDUAL makes its Newton iteration fail to
+ * converge, so AUTO halves the step from the last good orbit, as for any hard step. */
+#define FM_FAILED_RESIDUAL 1e20
 static int fail(const char *what, int status, double crank_angle, const double *q_indep, doublereal *f)
 {
     char detail[160];
     snprintf(detail, sizeof detail, "%s at crank angle u = %.6g, %s = %.6g",
              fm_status_name(status), crank_angle, "gamma", q_indep[0]);
     fm_report_failure(what, detail);
-    for (int i = 0; i < NDIM_MODEL; ++i) f[i] = NAN;
+    for (int i = 0; i < NDIM_MODEL; ++i) f[i] = FM_FAILED_RESIDUAL;
     return 1;
 }
 

@@ -236,6 +236,8 @@ def resonance_curve(model: str, parameters: dict, branches, diagnostics, continu
     for b in branches:
         v_col, a_col = b.column(continuation), b.column(amplitude)
         for i in range(len(b.pt)):
+            if not (np.isfinite(v_col[i]) and np.isfinite(a_col[i])):
+                break        # the runner stops AUTO at its first NaN point; nothing after it counts
             p = abs(int(b.pt[i]))
             m = by_point.get((abs(int(b.number)), p), np.zeros(0, complex))
             V.append(v_col[i]); amp.append(a_col[i]); stable.append(b.pt[i] < 0)
@@ -273,3 +275,19 @@ def write_curve_csv(curve: ResonanceCurve, path: Path) -> None:
               zip(curve.V.tolist(), curve.amplitude.tolist(), curve.stable.tolist(), curve.branch.tolist(),
                   curve.point.tolist(), curve.piece.tolist())]
     Path(path).write_text("\n".join(lines) + "\n")
+
+
+def amplitudes_at(curve: ResonanceCurve, V: float, stable_only: bool = True) -> np.ndarray:
+    """Every amplitude the curve takes at speed V (linear between points; all pieces),
+    of stable orbits only by default, sorted."""
+    out = []
+    for i in range(len(curve.V) - 1):
+        if curve.piece[i] != curve.piece[i + 1]:
+            continue
+        v0, v1 = curve.V[i], curve.V[i + 1]
+        if min(v0, v1) <= V < max(v0, v1):   # half open: a point exactly at V counts once
+            if stable_only and not (curve.stable[i] and curve.stable[i + 1]):
+                continue
+            t = (V - v0) / (v1 - v0)
+            out.append(curve.amplitude[i] + t * (curve.amplitude[i + 1] - curve.amplitude[i]))
+    return np.sort(np.array(out, float))

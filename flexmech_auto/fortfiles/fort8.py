@@ -37,11 +37,16 @@ from .number_format import FIELD_WIDTH, FieldError, decode_fields, decode_int_fi
 
 VALUES_PER_LINE = 7  # (4X,7ES19.10E3)
 VALUE_INDENT = 4  # the 4X
+_FOUR_BLANKS = np.frombuffer(b"    ", "<u4")[0]
 INDICES_PER_LINE = 20  # (20I5) for the free-parameter indices
 INDEX_WIDTH = 5
 HEADER_FIELDS_OLD = 12  # AUTO up to 2000: IBR ... NPAR
 HEADER_FIELDS = 16  # AUTO-07p adds NPARI NDIM IPS IPRIV
 _HEADER_WIDTHS = (93, 72)  # characters of (6I6,I8,I6,I8,7I5) and of the old (...,3I5)
+_HEADER_COLUMNS = ((0, 6), (6, 12), (12, 18), (18, 24), (24, 30), (30, 36), (36, 44), (44, 50), (50, 58),
+                   (58, 63), (63, 68), (68, 73), (73, 78), (78, 83), (83, 88), (88, 93))
+# NFPR, and NTPL NAR NROWPR NTST NCOL NPAR: the header fields that fix a block's layout
+_LAYOUT_COLUMNS = (slice(24, 30), slice(36, 73))
 
 
 class SolutionHeader(NamedTuple):
@@ -273,7 +278,7 @@ def _parse_fast(origin: np.ndarray) -> list[Solution]:
     n = origin.size
     if n == 0 or origin[-1] != 0x0A:
         raise _Fallback
-    records = []
+    solutions: list[Solution] = []
     pos, line_no = 0, 1
     while pos < n:
         eol = -1
@@ -287,21 +292,39 @@ def _parse_fast(origin: np.ndarray) -> list[Solution]:
             header = _parse_header(origin[pos:eol].tobytes(), "", line_no)
         except ParseError:
             raise _Fallback from None
-        direction = _has_direction(header)
-        layout = _layout(header.NAR, header.NTPL, header.NFPR, header.NPAR, direction)
-        end = eol + 1 + layout.n_bytes
-        if layout.n_lines != header.NROWPR or end > n or origin[end - 1] != 0x0A:
+        layout = _layout(header.NAR, header.NTPL, header.NFPR, header.NPAR, _has_direction(header))
+        hlen = eol + 1 - pos
+        size = hlen + layout.n_bytes
+        if layout.n_lines != header.NROWPR or pos + size > n or origin[pos + size - 1] != 0x0A:
             raise _Fallback
-        records.append((header, layout, pos, eol + 1 - pos, True, line_no, end))
-        line_no += 1 + header.NROWPR
-        pos = end
-    solutions: list[Solution] = []
-    for group, size in _groups(records):
+        # The following records with the same layout-fixing header fields, one every
+        # `size` bytes, form a group: their headers are read at once.
+        heads = as_strided(origin[pos:], shape=((n - pos) // size, hlen), strides=(size, 1))
+        same = heads[:, hlen - 1] == 0x0A
+        for cols in _LAYOUT_COLUMNS:
+            same &= np.all(heads[:, cols] == heads[0, cols], axis=1)
+        count = len(same) if same.all() else int(np.argmin(same))
+        try:
+            ints = np.column_stack([decode_int_fields(heads[:count, a:b]) for a, b in _HEADER_COLUMNS[:_n_fields(hlen)]])
+        except FieldError:
+            raise _Fallback from None
+        headers = [SolutionHeader(*row) for row in ints.tolist()]
+        if headers[0] != header:  # the header is not in AUTO's fixed columns
+            raise _Fallback
+        step = 1 + header.NROWPR
+        group = [(h, layout, pos + k * size, hlen, True, line_no + k * step, pos + (k + 1) * size)
+                 for k, h in enumerate(headers)]
         try:
             solutions.extend(_decode_group(origin, None, group, size, ""))
         except (_NotCanonical, ParseError):
             raise _Fallback from None
+        pos += count * size
+        line_no += count * step
     return solutions
+
+
+def _n_fields(header_bytes: int) -> int:
+    return HEADER_FIELDS if header_bytes == _HEADER_WIDTHS[0] + 1 else HEADER_FIELDS_OLD
 
 
 def _groups(records):
@@ -400,10 +423,10 @@ def _decode_group(origin, data, group, size, source) -> list[Solution]:
         col = 0
         for l_off, count, width, indent in lines:
             at = block0 + s_off + l_off
-            # indentation and end-of-line of every line of this kind
+            # indentation (4 blanks: one 32-bit word) and end-of-line of every line of this kind
             if indent:
-                blanks = as_strided(origin[at:], shape=(K, rows, indent), strides=(size, row_bytes, 1))
-                if not np.all(blanks == 0x20):
+                blanks = np.ndarray((K, rows), "<u4", buffer=origin, offset=at, strides=(size, row_bytes))
+                if not np.all(blanks == _FOUR_BLANKS):
                     raise _NotCanonical
             eol = as_strided(origin[at + indent + width * count:], shape=(K, rows), strides=(size, row_bytes))
             if not np.all(eol == 0x0A):
@@ -424,18 +447,13 @@ def _decode_group(origin, data, group, size, source) -> list[Solution]:
         out.flags.writeable = False
         arrays[name] = out
 
-    solutions = []
-    for k, (header, _, _, _, _, line_no, _) in enumerate(group):
-        ups = arrays["ups"][k]
-        udot = rldot = None
-        free: tuple[int, ...] = ()
-        if layout.direction:
-            free = tuple(arrays["icp"][k].tolist())
-            rldot = arrays["rldot"][k, 0]
-            udot = arrays["udot"][k]
-        solutions.append(Solution(header=header, t=ups[:, 0], u=ups[:, 1:], par=arrays["par"][k, 0],
-                                  free=free, rldot=rldot, udot=udot, line=line_no, source=source))
-    return solutions
+    # list(array) makes the per-solution views in one C loop
+    t, u, par = list(arrays["ups"][:, :, 0]), list(arrays["ups"][:, :, 1:]), list(arrays["par"][:, 0])
+    if layout.direction:
+        free = [tuple(row) for row in arrays["icp"].tolist()]
+        rldot, udot = list(arrays["rldot"][:, 0]), list(arrays["udot"])
+        return [Solution(rec[0], *x, rec[5], source) for rec, *x in zip(group, t, u, par, free, rldot, udot)]
+    return [Solution(rec[0], t_, u_, p_, (), None, None, rec[5], source) for rec, t_, u_, p_ in zip(group, t, u, par)]
 
 
 def _parse_record_lines(data: bytes, record, source: str) -> Solution:

@@ -35,15 +35,12 @@ import numpy as np
 FIELD_WIDTH = 19  # AUTO's ES19.10E3: every real in fort.7 and fort.8 takes 19 characters
 # Canonical field layout (0-based byte positions inside the 19 characters):
 #   0 ' '   1 ' ' or '-'   2 digit   3 '.'   4..13 ten digits   14 'E'   15 '+'/'-'   16..18 digits
-_SIGN, _LEAD, _POINT, _E, _EXP_SIGN = 1, 2, 3, 14, 15
-_FRACTION = range(4, 14)
-_EXPONENT = range(16, 19)
-_DECIMALS = len(_FRACTION)  # the mantissa integer is the value * 10**10
-_CHUNK_FIELDS = 1 << 13  # fields decoded per numpy pass: keeps the temporaries in L1/L2 cache
+_DECIMALS = 10  # the mantissa integer is the value * 10**10
+_CHUNK_FIELDS = 1 << 14  # fields decoded per numpy pass (measured best from 16384 up on 2-core x86)
 _MAX_EXACT_POWER = 22  # 10**22 is the largest power of ten exactly representable in float64
 
 _ASCII_ZERO = ord("0")
-_MINUS, _PLUS, _SPACE = ord("-"), ord("+"), ord(" ")
+_MINUS, _PLUS, _SPACE, _UNDERSCORE = ord("-"), ord("+"), ord(" "), ord("_")
 
 
 # The kernel reads each field as three little-endian 64-bit words, straight from the file's
@@ -51,6 +48,11 @@ _MINUS, _PLUS, _SPACE = ord("-"), ord("+"), ord(" ")
 # the last word that stays inside the field).
 #   A: ' '  sign d0  '.'  d1 d2 d3 d4      B: d5 d6 d7 d8 d9 d10 'E' exp-sign
 #   C: d8 d9 d10 'E' exp-sign e0 e1 e2
+# XOR with a template turns digits into 0..9 and the fixed characters into 0 (the signs
+# into 0 or 0x0D ('-' ^ ' '), 0 or 0x06 ('-' ^ '+')).  Adding per byte 0x76 (digit: <= 9),
+# 0x7F (fixed: == 0) or 0x72/0x79 (signs: <= 13 / <= 6, refined below) then leaves every
+# high bit clear exactly when every byte is valid; (z | (z + ADD)) also catches bytes that
+# already had their high bit set.
 _U = np.uint64
 
 
@@ -61,26 +63,34 @@ def _word(chars: dict[int, int]) -> np.uint64:
     return _U(b.view("<u8")[0])
 
 
-def _mask(positions) -> np.uint64:
-    return _word({p: 0xFF for p in positions})
-
-
-_A_DIGITS, _B_DIGITS, _C_DIGITS = _mask([2, 4, 5, 6, 7]), _mask(range(6)), _mask([5, 6, 7])
-_A_FIXED, _A_CHARS = _mask([0, 3]), _word({0: ord(" "), 3: ord(".")})
-_B_FIXED, _B_CHARS = _mask([6]), _word({6: ord("E")})
-_HIGH_NIBBLES = _U(0xF0F0F0F0F0F0F0F0)
-_SIXES = _U(0x0606060606060606)
-_THREES = _U(0x3333333333333333)
-_ZEROS = _U(0x3030303030303030)  # eight ASCII '0'
-# Scale tables indexed by 999 + signed three-digit exponent: value = m * MUL / DIV, with
-# MUL = NaN where |k| > 22 (not exact: those fields take the slow path).
-_EXP_OFFSET = 999
-_k = np.arange(-_EXP_OFFSET, _EXP_OFFSET + 1) - _DECIMALS
+_ZERO, _DOT, _E_CHAR = ord("0"), ord("."), ord("E")
+_TEMPLATE_A = _word({0: ord(" "), 1: ord(" "), 2: _ZERO, 3: _DOT, 4: _ZERO, 5: _ZERO, 6: _ZERO, 7: _ZERO})
+_TEMPLATE_B = _word({0: _ZERO, 1: _ZERO, 2: _ZERO, 3: _ZERO, 4: _ZERO, 5: _ZERO, 6: _E_CHAR, 7: ord("+")})
+_TEMPLATE_C = _word({0: _ZERO, 1: _ZERO, 2: _ZERO, 3: _E_CHAR, 4: ord("+"), 5: _ZERO, 6: _ZERO, 7: _ZERO})
+_DIGIT, _FIXED, _SIGN_A, _SIGN_B = 0x76, 0x7F, 0x72, 0x79
+_ADD_A = _word({0: _FIXED, 1: _SIGN_A, 2: _DIGIT, 3: _FIXED, 4: _DIGIT, 5: _DIGIT, 6: _DIGIT, 7: _DIGIT})
+_ADD_B = _word({0: _DIGIT, 1: _DIGIT, 2: _DIGIT, 3: _DIGIT, 4: _DIGIT, 5: _DIGIT, 6: _FIXED, 7: _SIGN_B})
+_ADD_C = _word({0: _DIGIT, 1: _DIGIT, 2: _DIGIT, 3: _FIXED, 4: _SIGN_B, 5: _DIGIT, 6: _DIGIT, 7: _DIGIT})
+_HIGH_BITS = _U(0x8080808080808080)
+_MINUS_B = (_MINUS ^ _PLUS)  # B's exponent sign (top byte) after the XOR, for '-'
+# SWAR constants: one multiply joins neighbouring digit groups (first digit in the low byte)
+_PAIRS, _QUADS, _OCTETS = _U(10 * 2 ** 8 + 1), _U(100 * 2 ** 16 + 1), _U(10000 * 2 ** 32 + 1)
+# Scale tables indexed by (three-digit exponent) + 1024 * (exponent sign byte after the XOR:
+# 0 for '+', 6 for '-'): value = m * MUL / DIV.  MUL is NaN at indices no valid field
+# gives (a sign byte 1..5) and where the scale 10**(e-10) is not exact (|e - 10| > 22):
+# such fields are decoded by numpy's string conversion instead.
+_EXP_SIGN_SHIFT = 10  # 1 << 10 > 999
+_NEGATIVE_OFFSET = _MINUS_B << _EXP_SIGN_SHIFT
+_idx = np.arange(_NEGATIVE_OFFSET + 1000)
+_k = np.where(_idx >= _NEGATIVE_OFFSET, -(_idx - _NEGATIVE_OFFSET), _idx) - _DECIMALS
+_used = (_idx < 1000) | (_idx >= _NEGATIVE_OFFSET)
 _MUL = np.where((_k >= 0) & (_k <= _MAX_EXACT_POWER), 10.0 ** np.clip(_k, 0, _MAX_EXACT_POWER), 1.0)
-_MUL[np.abs(_k) > _MAX_EXACT_POWER] = np.nan
+_MUL[(np.abs(_k) > _MAX_EXACT_POWER) | ~_used] = np.nan
 _DIV = np.where((_k < 0) & (_k >= -_MAX_EXACT_POWER), 10.0 ** np.clip(-_k, 0, _MAX_EXACT_POWER), 1.0)
-del _k
-
+# The mantissa sign byte after the XOR: 0 for ' ', 0x0D for '-'; anything else is NaN.
+_SIGN = np.full(256, np.nan)
+_SIGN[0], _SIGN[_MINUS ^ _SPACE] = 1.0, -1.0
+del _idx, _k, _used
 # "1.2345-106" -> "1.2345E-106": a mantissa followed directly by a signed exponent.
 _EXPONENT_WITHOUT_E = re.compile(r"^([+-]?(?:\d+\.?\d*|\.\d+))([+-]\d{1,4})$")
 
@@ -143,42 +153,79 @@ def _iter_boxes(shape: tuple[int, ...], limit: int):
                 yield (slice(i, i + 1),) + rest
 
 
-def _digits(w: np.ndarray, mask: np.uint64) -> np.ndarray:
-    """True where every byte of `w` selected by `mask` is an ASCII digit (no carries
-    cross into a selected byte unless a byte >= 0xFA is present, which fails anyway)."""
-    high = _HIGH_NIBBLES & mask
-    return ((w & high) | (((w + _SIXES) & high) >> _U(4))) == (_THREES & mask)
+# Shift amounts and masks of the kernel, as numpy scalars (uint64 arithmetic throughout)
+_S8, _S16, _S32, _S40, _S48, _S56 = (_U(k) for k in (8, 16, 32, 40, 48, 56))
+_BYTE, _TWO_BYTES = _U(0xFF), _U(0xFFFF)
+_EVERY_2ND_BYTE, _EVERY_2ND_PAIR = _U(0x00FF00FF00FF00FF), _U(0x0000FFFF0000FFFF)
+_TEN, _HUNDRED, _TEN_TO_8 = _U(10), _U(100), _U(10 ** 8)
+_SIGN_SHIFT = _U(_EXP_SIGN_SHIFT)
 
 
 def _decode_canonical(A: np.ndarray, B: np.ndarray, C: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Values of fields given as their words A, B, C (contiguous uint64, see above), and a
-    mask of the fields in canonical ES19.10E3 form with an exactly representable scale."""
-    sign = (A >> _U(8)) & _U(0xFF)
-    negative = sign == _U(_MINUS)
-    exp_sign = (B >> _U(56)).view(np.int64)
-    good = ((A & _A_FIXED) == _A_CHARS) & ((B & _B_FIXED) == _B_CHARS)
-    good &= _digits(A, _A_DIGITS) & _digits(B, _B_DIGITS) & _digits(C, _C_DIGITS)
-    good &= (negative | (sign == _U(_SPACE))) & ((exp_sign == _PLUS) | (exp_sign == _MINUS))
-    # fraction digits d1..d8 as one word, combined pairwise (SWAR): 8 decimal digits
-    x = ((A >> _U(32)) | (B << _U(32))) - _ZEROS
-    x = x * _U(10) + (x >> _U(8))
-    x &= _U(0x00FF00FF00FF00FF)
-    x = x * _U(100) + (x >> _U(16))
-    x &= _U(0x0000FFFF0000FFFF)
-    x = x * _U(10000) + (x >> _U(32))
-    x &= _U(0xFFFFFFFF)
-    t = B - _ZEROS
-    last2 = ((t >> _U(32)) & _U(0xFF)) * _U(10) + ((t >> _U(40)) & _U(0xFF))  # d9 d10
-    lead = ((A >> _U(16)) & _U(0xFF)) - _U(_ASCII_ZERO)  # d0
-    m = (lead * _U(10 ** _DECIMALS) + x * _U(100) + last2).view(np.int64).astype(np.float64)  # exact: < 2**53
-    t = (C >> _U(40)) - _U(0x303030)  # exponent digits e0 e1 e2
-    pair = t * _U(10) + (t >> _U(8))
-    e3 = ((pair & _U(0xFF)) * _U(10) + ((t >> _U(16)) & _U(0xFF))).view(np.int64)
-    idx = e3 * (_PLUS + 1 - exp_sign) + _EXP_OFFSET  # '+' (43) -> +e3, '-' (45) -> -e3
-    v = m * np.take(_MUL, idx, mode="clip")
-    v /= np.take(_DIV, idx, mode="clip")
-    good &= v == v  # NaN: a scale that is not exact
-    np.negative(v, out=v, where=negative)
+    """Values of fields given as their words A, B, C (contiguous uint64 arrays of one
+    shape, see above), flattened, and a mask of the fields in canonical ES19.10E3 form
+    with an exactly representable scale.
+
+    Written with few live temporaries, in place, so that a chunk stays in cache: that
+    (not the operation count) decides the speed.
+    """
+    za = np.bitwise_xor(A, _TEMPLATE_A).reshape(-1)
+    zb = np.bitwise_xor(B, _TEMPLATE_B).reshape(-1)
+    zc = np.bitwise_xor(C, _TEMPLATE_C).reshape(-1)
+    # validity: every byte of (z | z + ADD) below 0x80
+    bad = za + _ADD_A
+    t = zb + _ADD_B
+    bad |= t
+    np.add(zc, _ADD_C, out=t)
+    bad |= t
+    bad |= za
+    bad |= zb
+    bad |= zc
+    bad &= _HIGH_BITS
+    # exponent index: e0 e1 e2 (C bytes 5-7) -> three-digit exponent, plus its sign
+    e = np.right_shift(zc, _S40)
+    np.bitwise_and(e, _TWO_BYTES, out=zc)
+    zc *= _PAIRS  # e0 * 10 + e1 in the low byte
+    zc >>= _S8
+    zc &= _BYTE
+    zc *= _TEN
+    e >>= _S16  # e2
+    e += zc
+    np.right_shift(zb, _S56, out=zc)  # exponent sign after the XOR: 0 '+', 6 '-'
+    zc <<= _SIGN_SHIFT
+    e |= zc
+    # mantissa: d3..d10 (A bytes 6-7, B bytes 0-5) as one 8-digit integer (SWAR) ...
+    np.right_shift(za, _S48, out=t)
+    np.left_shift(zb, _S16, out=zc)
+    t |= zc
+    t *= _PAIRS
+    t >>= _S8
+    t &= _EVERY_2ND_BYTE
+    t *= _QUADS
+    t >>= _S16
+    t &= _EVERY_2ND_PAIR
+    t *= _OCTETS
+    t >>= _S32
+    # ... d1 d2 (A bytes 4-5) and d0 (A byte 2)
+    np.right_shift(za, _S32, out=zc)
+    zc &= _TWO_BYTES
+    zc *= _PAIRS
+    zc >>= _S8
+    zc &= _BYTE
+    np.right_shift(za, _S16, out=zb)
+    zb &= _BYTE
+    zb *= _HUNDRED
+    zb += zc
+    zb *= _TEN_TO_8
+    zb += t  # the 11 significant digits: an integer below 10**11 < 2**53, exact in a double
+    v = zb.view(np.int64).astype(np.float64)
+    v *= np.take(_MUL, e, mode="clip")  # one correctly rounded operation ...
+    v /= np.take(_DIV, e, mode="clip")  # ... since one of MUL, DIV is 1
+    np.right_shift(za, _S8, out=t)
+    t &= _BYTE
+    v *= np.take(_SIGN, t)  # +-1, or NaN for another sign character
+    good = bad == 0
+    good &= v == v  # NaN: not a canonical field, or an inexact scale
     return v, good
 
 
@@ -213,20 +260,32 @@ def decode_fields(view: np.ndarray, *, origin: np.ndarray | None = None) -> np.n
     # the three words of every field, as (unaligned) uint64 views of the same bytes
     words = [view[..., a:a + 8].view("<u8")[..., 0] for a in (0, 8, 11)]
     for box in _iter_boxes(lead, _CHUNK_FIELDS):
-        A, B, C = (np.ascontiguousarray(w[box]).reshape(-1) for w in words)
-        values, good = _decode_canonical(A, B, C)
+        # contiguous copies first: the kernel's many passes then run on plain arrays
+        values, good = _decode_canonical(*(np.ascontiguousarray(w[box]) for w in words))
         if not good.all():
-            sub = view[box]
-            flat = sub.reshape(-1, FIELD_WIDTH) if sub.flags.c_contiguous else None
-            for i in np.flatnonzero(~good):
-                idx = np.unravel_index(i, sub.shape[:-1])
-                token = (flat[i] if flat is not None else sub[idx]).tobytes()
-                try:
-                    values[i] = parse_number(token)
-                except ValueError:
-                    raise FieldError(token.strip(), _offset_of(sub, i, origin)) from None
+            _decode_others(view[box], np.flatnonzero(~good), values, origin)
         out[box] = values.reshape(out[box].shape)
     return out
+
+
+def _decode_others(sub: np.ndarray, bad: np.ndarray, values: np.ndarray, origin) -> None:
+    """Fields `bad` (flat indices into `sub`) that are not canonical: tiny or huge numbers
+    (|exponent - 10| > 22), NaN, other exponent styles.  numpy's string-to-float
+    conversion (correctly rounded, like float()) takes them all at once; if one of them
+    is not a plain number, each goes through `parse_number`."""
+    fields = np.ascontiguousarray(sub.reshape(-1, FIELD_WIDTH)[bad])
+    if not (fields == _UNDERSCORE).any():  # float() would take "1_0"; Fortran never writes it
+        try:
+            values[bad] = fields.view(f"S{FIELD_WIDTH}").ravel().astype(np.float64)
+            return
+        except ValueError:
+            pass
+    for i, row in zip(bad.tolist(), fields):
+        token = row.tobytes()
+        try:
+            values[i] = parse_number(token)
+        except ValueError:
+            raise FieldError(token.strip(), _offset_of(sub, i, origin)) from None
 
 
 def decode_int_fields(view: np.ndarray, *, origin: np.ndarray | None = None) -> np.ndarray:

@@ -134,7 +134,9 @@ def test_generated_func_equals_independent_numpy_partitioning(name, auto_install
 
 
 def test_func_reports_a_mechanism_that_cannot_assemble(auto_install, tmp_path):
-    # R1 > 1: at crank angle pi/2 the loop cannot close; FUNC returns NaN, never numbers.
+    # R1 > 1: at crank angle pi/2 the loop cannot close; FUNC answers with the huge
+    # residual FM_FAILED_RESIDUAL (AUTO's Newton then fails and halves the step), never
+    # with numbers that look like a solution, and never with NaN.
     layout = layout_of(derive_eom(catalog_entry("slider_crank").build(n_modes=1)))
     lib = build_shared_library(ROOT / "auto_models" / "slider_crank" / "slider_crank.c", tmp_path, install=auto_install,
                                extra_sources=[CSRC / "fm_linalg.c", CSRC / "fm_newton.c"], include_dirs=[CSRC])
@@ -142,7 +144,7 @@ def test_func_reports_a_mechanism_that_cannot_assemble(auto_install, tmp_path):
     par = np.zeros(layout.npar)
     par[layout.parameter_slot("R1")], par[layout.parameter_slot("V")], par[layout.parameter_slot("M")] = 1.5, 0.5, 2.0
     f = func(np.array([0.0, 0.0, 1.0, 0.0]), par)
-    assert np.all(np.isnan(f))
+    assert np.all(f == 1e20)
 
 
 @pytest.mark.parametrize("name", sorted(CATALOG))
