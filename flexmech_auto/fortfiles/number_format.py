@@ -11,12 +11,13 @@ Two readers, giving identical results:
 
 * `parse_number` reads one token (str or bytes) with all of the above.
 * `decode_fields` reads a whole array of fixed-width 19-character fields at numpy speed.
-  A field in AUTO's canonical ``ES19.10E3`` form is decoded from its digits: the 11
-  significant digits form an integer m < 2**53 and the value is m * 10**k or m / 10**-k
-  with |k| <= 22, one correctly rounded IEEE operation on exact operands (Clinger's
-  fast path), hence bit-identical to ``float()`` of the same text.  Every other field
-  (larger exponents, NaN, E-less or D exponents, other widths) goes through
-  `parse_number`.
+  A field in AUTO's canonical ``ES19.10E3`` form is checked byte by byte and decoded
+  from its digits (SWAR arithmetic on 64-bit words): the 11 significant digits form an
+  integer m < 2**53 and the value is m * 10**k or m / 10**-k with |k| <= 22, one
+  correctly rounded IEEE operation on exact operands (Clinger's fast path), hence
+  bit-identical to ``float()`` of the same text.  Other fields (|k| > 22, NaN, Infinity)
+  go through numpy's string-to-float conversion, which rounds correctly as ``float()``
+  does, and Fortran's own forms (E-less or D exponents) through `parse_number`.
 
 References
 ----------
@@ -39,7 +40,6 @@ _DECIMALS = 10  # the mantissa integer is the value * 10**10
 _CHUNK_FIELDS = 1 << 14  # fields decoded per numpy pass (measured best from 16384 up on 2-core x86)
 _MAX_EXACT_POWER = 22  # 10**22 is the largest power of ten exactly representable in float64
 
-_ASCII_ZERO = ord("0")
 _MINUS, _PLUS, _SPACE, _UNDERSCORE = ord("-"), ord("+"), ord(" "), ord("_")
 
 
