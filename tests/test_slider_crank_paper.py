@@ -9,13 +9,11 @@ import json
 
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
+from floquet_check import check_multipliers
 
 from flexmech_auto.analysis.paper import compare_with_paper
-from flexmech_auto.fortfiles import read_fort8, read_fort9
-from flexmech_auto.pipeline import CSRC, CSRC_SOURCES, compute_curve, prepare_model
+from flexmech_auto.pipeline import compute_curve
 from flexmech_auto.reference import SLIDER_CRANK_M2, SLIDER_CRANK_M2_R1_015_ORDER
-from flexmech_auto.runner import NativeFunc, build_shared_library
 
 pytestmark = [pytest.mark.auto, pytest.mark.slow]
 
@@ -65,54 +63,8 @@ def test_slider_crank_amplitude_stays_in_range_and_curve_spans_speeds(curves):
         assert curve.V.min() >= 0.1 - 1e-9 and curve.V.max() <= 1.35 + 1e-9
 
 
-def _monodromy(func, par, state0, u0, ndim):
-    """2x2 monodromy of gamma'' = f(gamma, gamma', u) over one crank turn, by central
-    differences of solve_ivp solutions (rtol 1e-12), with the oscillator on its circle."""
-
-    def rhs(u, y):
-        full = np.array([y[0], y[1], np.sin(u), np.cos(u)])
-        return func(full, par)[:2]
-
-    def flow(y0):
-        sol = solve_ivp(rhs, (u0, u0 + 2 * np.pi), y0, method="DOP853", rtol=1e-12, atol=1e-14)
-        return sol.y[:, -1]
-
-    h = 1e-6
-    cols = []
-    for k in range(2):
-        e = np.zeros(2)
-        e[k] = h
-        cols.append((flow(state0 + e) - flow(state0 - e)) / (2 * h))
-    return np.column_stack(cols)
-
-
 def test_slider_crank_floquet_multipliers_match_scipy_monodromy(curves, auto_install, tmp_path):
     # Two labelled orbits of the R1 = 0.04 curve, one stable and one unstable: AUTO's two
     # non-trivial multipliers against the eigenvalues of a monodromy matrix from scipy
-    # time integration of the same (generated, compiled) FUNC.
-    curve = curves[0.04]
-    model = prepare_model("slider_crank", auto_install)
-    lib = build_shared_library(model.source, tmp_path,
-                               install=auto_install, extra_sources=[CSRC / s for s in CSRC_SOURCES],
-                               include_dirs=[CSRC])
-    func = NativeFunc(lib, model.layout.ndim, model.layout.npar)
-    solutions = read_fort8(curve.raw["s.sweep"])
-    diag = {(d.branch, d.point): d.multipliers for d in read_fort9(curve.raw["d.sweep"])}
-    checked = {True: 0, False: 0}
-    for sol in solutions:
-        mult = np.asarray(diag[(abs(sol.branch), abs(sol.point))])
-        nontrivial = mult[(np.abs(mult - 1) > 1e-3) & (np.abs(mult) > 1e-3)]
-        if len(nontrivial) != 2:
-            continue
-        stable = bool(np.all(np.abs(nontrivial) < 1))
-        if checked[stable]:
-            continue
-        u0 = np.arctan2(sol.u[0, 2], sol.u[0, 3])
-        mono = _monodromy(func, np.asarray(sol.par, float), sol.u[0, :2].copy(), u0, model.layout.ndim)
-        eig = np.linalg.eigvals(mono)
-        key = lambda z: (round(z.real, 3), round(z.imag, 3))
-        np.testing.assert_allclose(sorted(eig, key=key), sorted(nontrivial, key=key), atol=1e-4)
-        checked[stable] += 1
-        if all(checked.values()):
-            break
-    assert all(checked.values()), f"found no stable and unstable labelled orbits to check: {checked}"
+    # time integration of the same (generated, compiled) FUNC, to 1e-4.
+    assert check_multipliers("slider_crank", curves[0.04], auto_install, tmp_path) == 2
