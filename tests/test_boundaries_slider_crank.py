@@ -92,3 +92,18 @@ def test_slider_crank_sweep_reports_a_failed_case_and_keeps_the_others(auto_inst
     curves, cases = run_sweep("slider_crank", VALUES, (0.04, 0.08), 0.2, 1.4, tmp_path, workers=1,
                               install=auto_install, progress=None)
     assert [c.status for c in cases] == ["resumed", "computed"]
+
+
+def test_slider_crank_sweep_on_a_dask_local_cluster_equals_the_local_pool(boundaries, auto_install, tmp_path):
+    # --scheduler: the same two cases on a dask.distributed LocalCluster (2 worker
+    # processes) give the very same events as the local process pool did.
+    distributed = pytest.importorskip("distributed", reason="dask is the optional extra 'dask'")
+    out, result = boundaries
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        curves, cases = run_sweep("slider_crank", VALUES, (0.04, 0.12), 0.2, 1.4, tmp_path, install=auto_install,
+                                  progress=None, scheduler=cluster.scheduler_address)
+    assert [c.status for c in cases] == ["computed", "computed"]
+    local = {c.parameters["R1"]: c for c in result.curves}
+    for curve in curves:
+        expected = local[curve.parameters["R1"]]
+        assert [(e.type, e.V) for e in curve.events] == [(e.type, e.V) for e in expected.events]
