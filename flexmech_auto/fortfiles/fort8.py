@@ -308,7 +308,7 @@ def _parse_fast(origin: np.ndarray) -> list[Solution]:
             ints = np.column_stack([decode_int_fields(heads[:count, a:b]) for a, b in _HEADER_COLUMNS[:_n_fields(hlen)]])
         except FieldError:
             raise _Fallback from None
-        headers = [SolutionHeader(*row) for row in ints.tolist()]
+        headers = list(map(SolutionHeader._make, ints.tolist()))
         if headers[0] != header:  # the header is not in AUTO's fixed columns
             raise _Fallback
         step = 1 + header.NROWPR
@@ -437,7 +437,7 @@ def _decode_group(origin, data, group, size, source) -> list[Solution]:
                 if name == "icp":
                     out[:, col:col + count] = decode_int_fields(fields[:, 0], origin=origin)
                 else:
-                    out[:, :, col:col + count] = decode_fields(fields, origin=origin)
+                    decode_fields(fields, origin=origin, out=out[:, :, col:col + count])
             except FieldError as err:
                 if data is None:  # fast path: the careful path reports it
                     raise _NotCanonical from None

@@ -229,7 +229,8 @@ def _decode_canonical(A: np.ndarray, B: np.ndarray, C: np.ndarray) -> tuple[np.n
     return v, good
 
 
-def decode_fields(view: np.ndarray, *, origin: np.ndarray | None = None) -> np.ndarray:
+def decode_fields(view: np.ndarray, *, origin: np.ndarray | None = None,
+                  out: np.ndarray | None = None) -> np.ndarray:
     """Decode an array of 19-character number fields.
 
     Parameters
@@ -239,10 +240,13 @@ def decode_fields(view: np.ndarray, *, origin: np.ndarray | None = None) -> np.n
         typically a strided view into the bytes of a whole file).
     origin : ndarray of uint8, optional
         The array `view` points into; used to report the byte offset of a bad field.
+    out : ndarray of float64, shape view.shape[:-1], optional
+        Where to put the values (any strides).
 
     Returns
     -------
     ndarray of float64, shape view.shape[:-1]
+        `out`, if given.
 
     Raises
     ------
@@ -254,7 +258,10 @@ def decode_fields(view: np.ndarray, *, origin: np.ndarray | None = None) -> np.n
     if view.strides[-1] != 1:
         view = np.ascontiguousarray(view)
     lead = view.shape[:-1]
-    out = np.empty(lead, np.float64)
+    if out is None:
+        out = np.empty(lead, np.float64)
+    elif out.shape != lead:
+        raise ValueError(f"out has shape {out.shape}, the fields {lead}")
     if out.size == 0:
         return out
     # the three words of every field, as (unaligned) uint64 views of the same bytes

@@ -9,8 +9,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from flexmech_auto.fortfiles import (ParseError, parse_fort8, read_fort7, read_fort8, read_fort9,
+from flexmech_auto.fortfiles import (ParseError, parse_fort8, parse_number, read_fort7, read_fort8, read_fort9,
                                      solution_by_label)
+from flexmech_auto.fortfiles.number_format import decode_fields
 
 from .conftest import STAGE_NAMES
 
@@ -247,3 +248,45 @@ def test_every_demo_solution_file_reads(demo_runs):
         run = demo_runs[name]
         sols = read_fort8(run.s, allow_empty=True)
         assert sum(1 + s.header.NROWPR for s in sols) == len(run.s.read_bytes().splitlines())
+
+
+# ------------------------------------------------------------------ the bulk number decoder
+
+def _es19(x: float) -> str:
+    """x as Fortran's ES19.10E3 (what AUTO writes)."""
+    mantissa, exp = f"{x:.10E}".split("E")
+    return f"{mantissa}E{int(exp):+04d}".rjust(19)
+
+
+def test_bulk_number_decoder_is_bit_identical_to_float():
+    # random doubles over the whole range, both signs, and the edge cases of the fast
+    # path (exponents -12..32 are exact; beyond, numpy's string conversion takes over)
+    rng = np.random.default_rng(7)
+    values = rng.uniform(-1, 1, 20000) * 10.0 ** rng.integers(-320, 308, 20000)
+    values = np.concatenate([values, [0.0, -0.0, 5e-324, -2.2250738585072014e-308, 1.7976931348623157e308,
+                                      1e22, 1e23, 1e-12, 1e-13, 9.9999999999e32, 1e33, 0.1, -0.3]])
+    tokens = [_es19(float(v)) for v in values] + ["                NaN", "  -2.0507100000-106",
+                                                   "   1.0000000000D+00", "           Infinity"]
+    fields = np.frombuffer("".join(tokens).encode(), np.uint8).reshape(-1, 19)
+    decoded = decode_fields(fields)
+    expected = np.array([parse_number(t) for t in tokens])
+    assert np.array_equal(decoded, expected, equal_nan=True)
+    assert np.array_equal(np.signbit(decoded), np.signbit(expected))
+
+
+def test_bulk_number_decoder_never_accepts_a_corrupted_field():
+    # one byte of real AUTO fields replaced by anything: what the fast kernel accepts as
+    # canonical must be exactly what float() reads from the same 19 characters
+    from flexmech_auto.fortfiles.number_format import _decode_canonical
+
+    lines = [x for x in lines_of(FRC)[1:82]]
+    fields = np.frombuffer("".join(x[4:4 + 95] for x in lines).encode(), np.uint8).reshape(-1, 19)
+    rng = np.random.default_rng(11)
+    corrupt = np.repeat(fields, 400, axis=0).copy()
+    corrupt[np.arange(len(corrupt)), rng.integers(0, 19, len(corrupt))] = rng.integers(0, 256, len(corrupt))
+    words = [np.ascontiguousarray(corrupt[:, a:a + 8]).view("<u8").ravel() for a in (0, 8, 11)]
+    values, good = _decode_canonical(*words)
+    assert 0 < good.sum() < len(good)
+    for i in np.flatnonzero(good):
+        token = corrupt[i].tobytes()
+        assert values[i] == float(token) and np.signbit(values[i]) == np.signbit(float(token)), token
