@@ -36,11 +36,11 @@ BISECT_TOL = 1e-3
 class BruteForce:
     """Time integration of gamma'' = f(gamma, gamma', u) over crank turns (oscillator on its circle)."""
 
-    def __init__(self, func: NativeFunc, layout):
+    def __init__(self, func: NativeFunc, layout, params: dict = PARAMS):
         self.func = func
         self.layout = layout
         self.par = np.zeros(layout.npar)
-        for name, value in PARAMS.items():
+        for name, value in params.items():
             self.par[layout.parameter_slot(name)] = value
         self.rhs_calls = 0
 
