@@ -68,3 +68,15 @@ def test_slider_crank_floquet_multipliers_match_scipy_monodromy(curves, auto_ins
     # non-trivial multipliers against the eigenvalues of a monodromy matrix from scipy
     # time integration of the same (generated, compiled) FUNC, to 1e-4.
     assert check_multipliers("slider_crank", curves[0.04], auto_install, tmp_path) == 2
+
+
+def test_slider_crank_second_mode_barely_moves_the_r1_004_events(curves, auto_install, tmp_path):
+    # Not from the paper (it uses one mode): with a second pinned-pinned mode (16 times
+    # stiffer) the R1 = 0.04 jump and flip move by less than 1e-3 relative (measured:
+    # LP 0.803405 -> 0.803385, PD 1.071391 -> 1.07154).
+    two = compute_curve("slider_crank_2mode", {"R1": 0.04, "M": 2.0, "mu1": 0.085}, 0.1, 1.35, tmp_path / "2mode",
+                        install=auto_install, progress=None)
+    one = curves[0.04]
+    for kind in ("LP", "PD"):
+        v1, v2 = one.events_of(kind)[0].V, two.events_of(kind)[0].V
+        assert v1 != v2 and abs(v2 - v1) / v1 < 1e-3

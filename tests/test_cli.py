@@ -1,0 +1,56 @@
+"""The `flexmech` command: bad input is refused before AUTO runs, naming the parameter and
+its valid range; a curve writes its files."""
+import json
+
+import pytest
+
+from flexmech_auto.cli import main
+
+
+@pytest.mark.parametrize("setting, words", [
+    ("R1=1.2", ["R1", "(0, 1)"]),          # a crank as long as the rod cannot turn
+    ("R1=0", ["R1", "(0, 1)"]),
+    ("M=-1", ["M", "(0, inf)"]),
+    ("mu1=-0.1", ["mu1", "[0, inf)"]),
+    ("omega=3", ["omega", "R1", "V", "M", "mu1", "F"]),   # unknown: the known names are listed
+    ("R1=abc", ["R1", "not a number"]),
+])
+def test_slider_crank_curve_refuses_bad_parameters(setting, words, capsys, tmp_path):
+    rc = main(["curve", "slider_crank", "--set", setting, "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert rc == 2
+    for w in words:
+        assert w in err, err
+    assert not (tmp_path / "out" / "raw").exists(), "AUTO must not have run"
+
+
+def test_curve_refuses_an_empty_speed_range(capsys, tmp_path):
+    rc = main(["curve", "slider_crank", "--V-min", "1.0", "--V-max", "0.5", "--out", str(tmp_path)])
+    assert rc == 2 and "V_min" in capsys.readouterr().err
+
+
+def test_four_bar_curve_refuses_a_crank_that_cannot_turn(capsys, tmp_path):
+    rc = main(["curve", "four_bar", "--set", "R1=0.65", "--out", str(tmp_path)])
+    err = capsys.readouterr().err
+    assert rc == 2 and "R1" in err and "a1" in err
+
+
+def test_unknown_model_lists_the_known_ones(capsys, tmp_path):
+    rc = main(["curve", "steam_engine", "--out", str(tmp_path)])
+    err = capsys.readouterr().err
+    assert rc == 2 and "slider_crank" in err and "four_bar" in err
+
+
+@pytest.mark.auto
+def test_slider_crank_curve_command_writes_csv_json_png_and_raw_files(auto_install, tmp_path, capsys):
+    out = tmp_path / "curve"
+    rc = main(["curve", "slider_crank", "--set", "R1=0.04", "--set", "M=2", "--set", "mu1=0.085",
+               "--V-min", "0.7", "--V-max", "0.9", "--out", str(out)])
+    assert rc == 0
+    doc = json.loads((out / "events.json").read_text())
+    assert doc["model"] == "slider_crank" and doc["parameters"]["M"] == 2.0
+    assert [e["type"] for e in doc["events"]][:1] == ["LP"]      # the jump at V = 0.8034
+    assert abs(doc["events"][0]["V"] - 0.8034) / 0.8034 < 1e-3
+    for name in ("curve.csv", "curve.png", "raw/b.sweep", "raw/s.sweep", "raw/d.sweep"):
+        assert (out / name).stat().st_size > 0
+    assert "LP  V = 0.8034" in capsys.readouterr().out
