@@ -242,6 +242,8 @@ def _relocate_stepped_over(model: Model, curve: ResonanceCurve, c2, sweep_run, r
                 found = hits
                 break
         if found:
+            # a re-run may also meet events the sweep had located already: keep those once
+            found = [e for e in found if not any(o.type == e.type and abs(o.V - e.V) <= 1e-6 * abs(e.V) for o in events)]
             for e in found:
                 events.append(Event(e.type, e.V, e.amplitude, e.multipliers, change.index, e.source, e.piece, e.label))
             say(f"[{model.name}]   located: " + ", ".join(f"{e.type} at {e.V:.6g}" for e in found))
@@ -289,7 +291,7 @@ def load_curve(out: str | os.PathLike) -> ResonanceCurve:
     raw = {k: (out / v).resolve() for k, v in doc["raw"].items()}
     amp, cont = doc["amplitude"], doc["continuation"]
     pieces = []
-    for runs in doc["pieces"]:
+    for runs in doc.get("pieces", [[["sweep", False]]]):   # files of before pieces: one run
         parts = [(resonance_curve(doc["model"], doc["parameters"], read_fort7(raw[f"b.{run}"]), read_fort9(raw[f"d.{run}"]),
                                   continuation=cont, amplitude=amp), rev) for run, rev in runs]
         pieces.append(join_runs(parts))

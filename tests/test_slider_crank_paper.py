@@ -80,3 +80,12 @@ def test_slider_crank_second_mode_barely_moves_the_r1_004_events(curves, auto_in
     for kind in ("LP", "PD"):
         v1, v2 = one.events_of(kind)[0].V, two.events_of(kind)[0].V
         assert v1 != v2 and abs(v2 - v1) / v1 < 1e-3
+
+
+def test_slider_crank_every_event_is_confirmed_by_its_multipliers(curves):
+    # Each LP has a non-trivial Floquet multiplier at +1 and each PD one at -1, to 1e-2
+    # (measured: <= 1e-4 but for a sharp fold at amplitude 0.46, 6e-3): AUTO's location of
+    # every event is checked against the multipliers it reports there.
+    for curve in curves.values():
+        for e in curve.events:
+            assert e.check_distance < 1e-2, (curve.parameters["R1"], e.type, e.V, e.critical_multiplier)

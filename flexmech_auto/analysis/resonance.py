@@ -59,7 +59,33 @@ class Event:
     piece: int = 0
     label: int = 0
 
+    @property
+    def critical_multiplier(self) -> complex | None:
+        """The Floquet multiplier that makes this event: the non-trivial one nearest +1 (LP),
+        -1 (PD), or the unit circle (TR); None if there are no multipliers."""
+        m = nontrivial_multipliers(self.multipliers)
+        m = m[np.abs(m) > 1e-3]          # the oscillator's ~3.5e-6 is no candidate
+        if m.size == 0:
+            return None
+        if self.type == "LP":
+            dist = np.abs(m - 1.0)
+        elif self.type == "PD":
+            dist = np.abs(m + 1.0)
+        else:
+            dist = np.abs(np.abs(m) - 1.0)
+        return complex(m[int(np.argmin(dist))])
+
+    @property
+    def check_distance(self) -> float:
+        """How far the critical multiplier is from where the event type puts it (a check of
+        AUTO's location: small at a well-located fold or flip)."""
+        z = self.critical_multiplier
+        if z is None:
+            return float("nan")
+        return abs(z - 1.0) if self.type == "LP" else abs(z + 1.0) if self.type == "PD" else abs(abs(z) - 1.0)
+
     def to_dict(self) -> dict:
+        z = self.critical_multiplier
         return {
             "type": self.type,
             "V": self.V,
@@ -69,6 +95,8 @@ class Event:
             "source": self.source,
             "piece": self.piece,
             "label": self.label,
+            "critical_multiplier": None if z is None else [z.real, z.imag],
+            "check_distance": self.check_distance,
         }
 
 

@@ -47,6 +47,8 @@ _HEADER_COLUMNS = ((0, 6), (6, 12), (12, 18), (18, 24), (24, 30), (30, 36), (36,
                    (58, 63), (63, 68), (68, 73), (73, 78), (78, 83), (83, 88), (88, 93))
 # NFPR, and NTPL NAR NROWPR NTST NCOL NPAR: the header fields that fix a block's layout
 _LAYOUT_COLUMNS = (slice(24, 30), slice(36, 73))
+_FIRST_WINDOW = 4  # records looked at first when grouping (then 4x more each time)
+_MIN_RUN = 16  # shorter runs of one layout are gathered with the others of that layout
 
 
 class SolutionHeader(NamedTuple):
@@ -243,7 +245,7 @@ def parse_fort8(data: bytes | str | np.ndarray, source: str = "<fort.8>", *,
         data = data.encode()
     origin = data if isinstance(data, np.ndarray) else np.frombuffer(data, np.uint8)
     try:
-        return _parse_fast(origin)
+        return _parse_fast(origin, source)
     except _Fallback:
         pass
     data = origin.tobytes() if isinstance(data, np.ndarray) else data
@@ -268,17 +270,21 @@ class _Fallback(Exception):
     """The fast path met something it does not handle; the careful path decides."""
 
 
-def _parse_fast(origin: np.ndarray) -> list[Solution]:
+def _parse_fast(origin: np.ndarray, source: str) -> list[Solution]:
     """Solutions of a file written exactly in AUTO's layout, decoded in bulk.
 
-    Every byte is checked (header integers, indentation, line ends, number fields), but
-    nothing is reported: any deviation raises _Fallback and `_parse_careful` reads the
-    file again, line by line where needed, and raises the ParseError with its line.
+    Runs of consecutive solutions with one layout are decoded through strided views of
+    the file's bytes; short runs (files that alternate layouts) are gathered per layout
+    and decoded together.  Every byte is checked (header integers, indentation, line
+    ends, number fields), but nothing is reported: any deviation raises _Fallback and
+    `_parse_careful` reads the file again, line by line where needed, and raises the
+    ParseError with its line.
     """
     n = origin.size
     if n == 0 or origin[-1] != 0x0A:
         raise _Fallback
-    solutions: list[Solution] = []
+    solutions: list = []
+    short: dict[_Layout, list[tuple[int, tuple]]] = {}  # layout -> (index in solutions, record)
     pos, line_no = 0, 1
     while pos < n:
         eol = -1
@@ -300,27 +306,59 @@ def _parse_fast(origin: np.ndarray) -> list[Solution]:
         # The following records with the same layout-fixing header fields, one every
         # `size` bytes, form a group: their headers are read at once.
         heads = as_strided(origin[pos:], shape=((n - pos) // size, hlen), strides=(size, 1))
-        same = heads[:, hlen - 1] == 0x0A
-        for cols in _LAYOUT_COLUMNS:
-            same &= np.all(heads[:, cols] == heads[0, cols], axis=1)
-        count = len(same) if same.all() else int(np.argmin(same))
-        try:
-            ints = np.column_stack([decode_int_fields(heads[:count, a:b]) for a, b in _HEADER_COLUMNS[:_n_fields(hlen)]])
-        except FieldError:
-            raise _Fallback from None
-        headers = list(map(SolutionHeader._make, ints.tolist()))
-        if headers[0] != header:  # the header is not in AUTO's fixed columns
-            raise _Fallback
+        count = _run_length(heads)
+        if count >= _MIN_RUN:
+            try:
+                ints = np.column_stack([decode_int_fields(heads[:count, a:b])
+                                        for a, b in _HEADER_COLUMNS[:_n_fields(hlen)]])
+            except FieldError:
+                raise _Fallback from None
+            headers = list(map(SolutionHeader._make, ints.tolist()))
+            if headers[0] != header:  # the header is not in AUTO's fixed columns
+                raise _Fallback
+        else:
+            try:
+                headers = [header] + [_parse_header(heads[k, :-1].tobytes(), "", 0) for k in range(1, count)]
+            except ParseError:
+                raise _Fallback from None
         step = 1 + header.NROWPR
         group = [(h, layout, pos + k * size, hlen, True, line_no + k * step, pos + (k + 1) * size)
                  for k, h in enumerate(headers)]
         try:
-            solutions.extend(_decode_group(origin, None, group, size, ""))
+            if count >= _MIN_RUN:
+                solutions.extend(_decode_group(origin, None, group, size, source))
+            else:
+                short.setdefault(layout, []).extend((len(solutions) + k, rec) for k, rec in enumerate(group))
+                solutions.extend([None] * count)
         except (_NotCanonical, ParseError):
             raise _Fallback from None
         pos += count * size
         line_no += count * step
+    for layout, items in short.items():
+        try:
+            decoded = _decode_gathered(origin, [rec for _, rec in items], layout, source)
+        except (_NotCanonical, ParseError):
+            raise _Fallback from None
+        for (i, _), sol in zip(items, decoded):
+            solutions[i] = sol
     return solutions
+
+
+def _run_length(heads: np.ndarray) -> int:
+    """How many of the candidate header lines `heads` (one per row, the first a real
+    header) have the first one's layout fields and end where it ends.  Looked at in
+    growing windows, so that short runs cost little."""
+    count, total, window = 1, len(heads), _FIRST_WINDOW
+    while count < total:
+        block = heads[count:count + window]
+        same = block[:, -1] == 0x0A
+        for cols in _LAYOUT_COLUMNS:
+            same &= np.all(block[:, cols] == heads[0, cols], axis=1)
+        if not same.all():
+            return count + int(np.argmin(same))
+        count += len(block)
+        window *= 4
+    return count
 
 
 def _n_fields(header_bytes: int) -> int:
@@ -410,7 +448,7 @@ def _end_of_lines(data: bytes, start: int, n: int, source: str, line_no: int, he
 
 def _decode_group(origin, data, group, size, source) -> list[Solution]:
     """Decode K records with identical layout, stored at a constant stride `size`."""
-    header0, layout, base, hlen, _, _, _ = group[0]
+    _, layout, base, hlen, _, _, _ = group[0]
     K = len(group)
     block0 = base + hlen
     arrays = {}
@@ -454,6 +492,19 @@ def _decode_group(origin, data, group, size, source) -> list[Solution]:
         rldot, udot = list(arrays["rldot"][:, 0]), list(arrays["udot"])
         return [Solution(rec[0], *x, rec[5], source) for rec, *x in zip(group, t, u, par, free, rldot, udot)]
     return [Solution(rec[0], t_, u_, p_, (), None, None, rec[5], source) for rec, t_, u_, p_ in zip(group, t, u, par)]
+
+
+def _decode_gathered(origin: np.ndarray, records: list, layout: _Layout, source: str) -> list[Solution]:
+    """Decode records of one layout that are not one run (a file alternating layouts):
+    their blocks, all of the same size, are copied one after the other into a new array
+    and decoded there as one run."""
+    n_bytes = layout.n_bytes
+    packed = np.empty((len(records), n_bytes), np.uint8)
+    for k, rec in enumerate(records):
+        start = rec[2] + rec[3]
+        packed[k] = origin[start:start + n_bytes]
+    moved = [(rec[0], layout, k * n_bytes, 0) + rec[4:] for k, rec in enumerate(records)]
+    return _decode_group(packed.reshape(-1), None, moved, n_bytes, source)
 
 
 def _parse_record_lines(data: bytes, record, source: str) -> Solution:
