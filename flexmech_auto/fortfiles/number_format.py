@@ -162,16 +162,16 @@ _SIGN_SHIFT = _U(_EXP_SIGN_SHIFT)
 
 
 def _decode_canonical(A: np.ndarray, B: np.ndarray, C: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Values of fields given as their words A, B, C (contiguous uint64 arrays of one
-    shape, see above), flattened, and a mask of the fields in canonical ES19.10E3 form
-    with an exactly representable scale.
+    """Values of fields given as their words A, B, C (1-d uint64 arrays, see above),
+    and a mask of the fields in canonical ES19.10E3 form with an exactly representable
+    scale.
 
     Written with few live temporaries, in place, so that a chunk stays in cache: that
     (not the operation count) decides the speed.
     """
-    za = np.bitwise_xor(A, _TEMPLATE_A).reshape(-1)
-    zb = np.bitwise_xor(B, _TEMPLATE_B).reshape(-1)
-    zc = np.bitwise_xor(C, _TEMPLATE_C).reshape(-1)
+    za = np.bitwise_xor(A, _TEMPLATE_A)
+    zb = np.bitwise_xor(B, _TEMPLATE_B)
+    zc = np.bitwise_xor(C, _TEMPLATE_C)
     # validity: every byte of (z | z + ADD) below 0x80
     bad = za + _ADD_A
     t = zb + _ADD_B
@@ -264,14 +264,19 @@ def decode_fields(view: np.ndarray, *, origin: np.ndarray | None = None,
         raise ValueError(f"out has shape {out.shape}, the fields {lead}")
     if out.size == 0:
         return out
-    # the three words of every field, as (unaligned) uint64 views of the same bytes
-    words = [view[..., a:a + 8].view("<u8")[..., 0] for a in (0, 8, 11)]
+    rows = np.empty((min(out.size, _CHUNK_FIELDS), FIELD_WIDTH), np.uint8)
     for box in _iter_boxes(lead, _CHUNK_FIELDS):
-        # contiguous copies first: the kernel's many passes then run on plain arrays
-        values, good = _decode_canonical(*(np.ascontiguousarray(w[box]) for w in words))
+        # the fields of the box side by side (one copy), then the three words of each as
+        # unaligned uint64 views of those bytes
+        sub = view[box]
+        k = math.prod(sub.shape[:-1])
+        if k > len(rows):
+            rows = np.empty((k, FIELD_WIDTH), np.uint8)
+        np.copyto(rows[:k].reshape(sub.shape), sub)
+        values, good = _decode_canonical(*(rows[:k, a:a + 8].view("<u8")[:, 0] for a in (0, 8, 11)))
         if not good.all():
-            _decode_others(view[box], np.flatnonzero(~good), values, origin)
-        out[box] = values.reshape(out[box].shape)
+            _decode_others(sub, np.flatnonzero(~good), values, origin)
+        out[box] = values.reshape(sub.shape[:-1])
     return out
 
 

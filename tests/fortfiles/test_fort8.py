@@ -143,6 +143,25 @@ def test_one_odd_solution_among_regular_ones(tmp_path):
         np.testing.assert_array_equal(a.par, b.par)
 
 
+def test_alternating_layouts_read_like_each_file_alone():
+    # solutions of two runs interleaved (periodic NTPL=81, algebraic NTPL=1): no run of
+    # equal layouts to view at once, so each layout's blocks are gathered
+    frc, ab = lines_of(FRC), lines_of(AB)
+    frc_records = ["".join(frc[i:i + FRC_RECORD_LINES]) for i in range(0, len(frc), FRC_RECORD_LINES)]
+    ab_records = ["".join(ab[i:i + AB_RECORD_LINES]) for i in range(0, len(ab), AB_RECORD_LINES)]
+    text = "".join(frc_records[i % 3] + ab_records[i % 6] for i in range(60))
+    sols = parse_fort8(text, "s.mixed")
+    ref_frc, ref_ab = read_fort8(FRC), read_fort8(AB)
+    assert len(sols) == 120
+    for i in range(60):
+        for s, ref in ((sols[2 * i], ref_frc[i % 3]), (sols[2 * i + 1], ref_ab[i % 6])):
+            assert s.header == ref.header and s.free == ref.free
+            np.testing.assert_array_equal(s.u, ref.u)
+            np.testing.assert_array_equal(s.udot, ref.udot)
+            np.testing.assert_array_equal(s.par, ref.par)
+    assert sols[1].line == FRC_RECORD_LINES + 1 and sols[2].line == FRC_RECORD_LINES + AB_RECORD_LINES + 1
+
+
 def test_three_digit_exponent_without_E_and_NaN_in_a_solution(tmp_path):
     lines = lines_of(FRC)
     lines[1] = lines[1][:4 + 19] + "  -2.0507100000-106" + lines[1][4 + 38:]
