@@ -219,11 +219,12 @@ def _decode_canonical(A: np.ndarray, B: np.ndarray, C: np.ndarray) -> tuple[np.n
     zb *= _TEN_TO_8
     zb += t  # the 11 significant digits: an integer below 10**11 < 2**53, exact in a double
     v = zb.view(np.int64).astype(np.float64)
+    e = e.view(np.int64)  # small and non-negative; take() wants signed indices
     v *= np.take(_MUL, e, mode="clip")  # one correctly rounded operation ...
     v /= np.take(_DIV, e, mode="clip")  # ... since one of MUL, DIV is 1
     np.right_shift(za, _S8, out=t)
     t &= _BYTE
-    v *= np.take(_SIGN, t)  # +-1, or NaN for another sign character
+    v *= np.take(_SIGN, t.view(np.int64))  # +-1, or NaN for another sign character
     good = bad == 0
     good &= v == v  # NaN: not a canonical field, or an inexact scale
     return v, good
