@@ -41,6 +41,8 @@ _MULTIPLIER = re.compile(rf"^\s*(\d+)\s+(\d+)\s+Multiplier\s*(\d+)\s+{_NUM}\s+{_
 _TEST_FUNCTION = re.compile(r"^\s*(\d+)\s+(\d+)\s+(\S.*?\bFunction)\s*:?\s+(\S+)\s*$")
 _NEWTON_ROW = re.compile(r"^\s*(-?\d+)\s+(-?\d+)\s+(\d+)\s+(\S+)")
 _STEP_INFO = re.compile(r"^\s*\d+\s+\d+\s+(Iterations|Next Step)\s*:")
+_SPECTRUM_WORD = re.compile(r"^\s*\d+\s+\d+\s+(Eigenvalue|Multiplier)")  # lines that must match one above
+_SUMMARY_PREFIX, _SUMMARY_WIDTH = 20, 14  # "  BR    PT  TY  LAB " then A14 names / ES14.5 values
 # Fixed columns of the summary line: (I4,I6,1X,A3,I5,n ES14.5) (src/io.f90 WRLINE, F69)
 _BR, _PT, _TY, _LAB, _VALUES = slice(0, 4), slice(4, 10), slice(11, 14), slice(14, 19), 19
 
@@ -184,7 +186,7 @@ def parse_fort9(data: bytes | str, source: str = "<fort.9>", *, allow_empty: boo
     lines = data.decode("utf-8").split("\n")[:-1] if data else []
     points: list[PointDiagnostics] = []
     state = _Pending()
-    expect_summary = False
+    expect_summary: int | None | bool = False  # after a summary header: its number of columns
 
     def number(text: str, line_no: int) -> float:
         try:
@@ -195,15 +197,17 @@ def parse_fort9(data: bytes | str, source: str = "<fort.9>", *, allow_empty: boo
     for i, raw in enumerate(lines):
         line = raw.rstrip("\r")
         n = i + 1
-        if expect_summary:
+        if expect_summary is not False:
+            points.append(_summary(line, state, source, n, number, expect_summary))
             expect_summary = False
-            points.append(_summary(line, state, source, n, number))
             state = _Pending()
             continue
         if not line.strip() or _BAR.match(line) or _STEP_INFO.match(line):
             continue
         if _SUMMARY_HEADER.match(line):
-            expect_summary = True
+            # the number of columns, when the header is in AUTO's fixed layout
+            width = len(line) - _SUMMARY_PREFIX
+            expect_summary = width // _SUMMARY_WIDTH if width > 0 and width % _SUMMARY_WIDTH == 0 else None
             continue
         if _NEWTON_HEADER.match(line):
             continue
@@ -215,6 +219,7 @@ def parse_fort9(data: bytes | str, source: str = "<fort.9>", *, allow_empty: boo
         if m:
             if int(m.group(3)) == 1 and state.eig:  # a new set without its header
                 state.eig, state.eig_stable = [], None
+            _check_index(int(m.group(3)), state.eig, "eigenvalue", source, n)
             state.eig.append(complex(number(m.group(4), n), number(m.group(5), n)))
             continue
         m = _MULT_HEADER.match(line)
@@ -229,8 +234,11 @@ def parse_fort9(data: bytes | str, source: str = "<fort.9>", *, allow_empty: boo
         if m:
             if int(m.group(3)) == 1 and state.mult:  # a new set without its own "Stable:" line yet
                 state.mult, state.mult_stable, state.mult_headed = [], None, False
+            _check_index(int(m.group(3)), state.mult, "multiplier", source, n)
             state.mult.append(complex(number(m.group(4), n), number(m.group(5), n)))
             continue
+        if _SPECTRUM_WORD.match(line) and "NOTE" not in line:
+            raise ParseError(source, n, f"an eigenvalue or multiplier line that is cut or garbled: {line.strip()!r}")
         m = _TEST_FUNCTION.match(line)
         if m:
             state.tests[" ".join(m.group(3).split())] = number(m.group(4), n)
@@ -242,7 +250,7 @@ def parse_fort9(data: bytes | str, source: str = "<fort.9>", *, allow_empty: boo
         if _all_numbers(line):  # matrices and vectors printed for IID >= 3
             continue
         state.messages.append(line.strip())
-    if expect_summary:
+    if expect_summary is not False:
         raise ParseError(source, len(lines), "a point summary header without its line: the file is truncated")
     trailing = tuple(state.messages)
     return Diagnostics(points=tuple(points), trailing=trailing, source=source)
@@ -257,7 +265,12 @@ def _all_numbers(line: str) -> bool:
     return True
 
 
-def _summary(line: str, state: _Pending, source: str, n: int, number) -> PointDiagnostics:
+def _check_index(index: int, so_far: list, what: str, source: str, n: int) -> None:
+    if index != len(so_far) + 1:
+        raise ParseError(source, n, f"{what} {index} follows {what} {len(so_far)}: a line is missing or repeated")
+
+
+def _summary(line: str, state: _Pending, source: str, n: int, number, ncols: int | None) -> PointDiagnostics:
     try:
         br, pt, lab = int(line[_BR]), int(line[_PT]), int(line[_LAB])
     except ValueError:
@@ -266,6 +279,9 @@ def _summary(line: str, state: _Pending, source: str, n: int, number) -> PointDi
     values = tuple(number(w, n) for w in line[_VALUES:].split())
     if not values:
         raise ParseError(source, n, "the point summary line has no values: cut short")
+    if ncols is not None and (len(values) != ncols or len(line.rstrip()) != _VALUES + _SUMMARY_WIDTH * ncols):
+        raise ParseError(source, n, f"the point summary has {len(values)} values in {len(line.rstrip())} "
+                         f"characters; its header announces {ncols} columns: cut short or a column missing")
     stable = state.mult_stable if state.mult else state.eig_stable
     return PointDiagnostics(
         branch=abs(br), point=abs(pt), br=br, pt=pt, ty_name=line[_TY].strip(), label=lab,

@@ -150,3 +150,36 @@ def test_binary_file_is_a_ParseError(tmp_path):
     p = tmp_path / "d.gz"
     p.write_bytes(gzip.compress(AB.read_bytes()))
     assert "binary" in parse_error(p).reason
+
+
+def _lines(path: Path) -> list[str]:
+    return path.read_text().splitlines(keepends=True)
+
+
+def test_missing_eigenvalue_line_is_a_ParseError_at_the_next_one(tmp_path):
+    lines = _lines(AB)
+    i = next(k for k, x in enumerate(lines) if "Eigenvalue  1:" in x)
+    del lines[i]
+    p = tmp_path / "d.bad"
+    p.write_text("".join(lines))
+    err = parse_error(p)
+    assert err.line == i + 1 and "missing" in err.reason
+
+
+def test_eigenvalue_line_without_its_imaginary_part_is_a_ParseError(tmp_path):
+    lines = _lines(AB)
+    i = next(k for k, x in enumerate(lines) if "Eigenvalue  2:" in x)
+    lines[i] = lines[i][:46] + "\n"
+    p = tmp_path / "d.bad"
+    p.write_text("".join(lines))
+    assert parse_error(p).line == i + 1
+
+
+def test_summary_line_with_a_missing_column_is_a_ParseError(tmp_path):
+    lines = _lines(FRC)
+    i = next(k for k, x in enumerate(lines) if x.startswith("  BR    PT  TY  LAB")) + 1
+    lines[i] = lines[i][:19 + 14] + lines[i][19 + 28:]
+    p = tmp_path / "d.bad"
+    p.write_text("".join(lines))
+    err = parse_error(p)
+    assert err.line == i + 1 and "column" in err.reason
