@@ -28,7 +28,7 @@ ROOT = Path(__file__).resolve().parent.parent
 BENCH_DIR = ROOT / "build" / "bench" / "fort8"
 REF_PYTHON = ROOT / "build" / "auto-ref-venv" / "bin" / "python"
 MIN_BYTES = 50 * 2 ** 20  # the issue asks for at least 50 MB
-REPEATS = 3
+REPEATS = 5
 TARGET_RATIO = 10.0
 # frc.auto's first run, every point written to fort.8, many more points; name -> changes
 BIG_RUNS = {

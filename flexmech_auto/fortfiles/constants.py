@@ -28,6 +28,7 @@ uses `AUTO_DEFAULTS` for the others.
 
 from __future__ import annotations
 
+import operator
 import os
 import re
 from collections.abc import Mapping
@@ -157,10 +158,6 @@ class Constants(Mapping):
 
 def _index(value: Any) -> int | str:
     """A parameter/state index: an int, or a name (a string that is not an integer)."""
-    if isinstance(value, bool):
-        raise TypeError(f"an index must be an int or a name, not {value!r}")
-    if isinstance(value, int):
-        return value
     if isinstance(value, str):
         text = value.strip()
         try:
@@ -169,15 +166,23 @@ def _index(value: Any) -> int | str:
             if not text:
                 raise ValueError("empty parameter name") from None
             return text
-    raise TypeError(f"an index must be an int or a name, not {value!r}")
+    return _int(value)
 
 
 def _int(value: Any) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, str)):
-        if isinstance(value, float) and value.is_integer():
-            return int(value)
+    """An integer from an int (also numpy's), a whole float, or its text."""
+    if isinstance(value, bool):
         raise TypeError(f"expected an integer, got {value!r}")
-    return int(value)
+    if isinstance(value, str):
+        return int(value)
+    if isinstance(value, float):
+        if not value.is_integer():
+            raise TypeError(f"expected an integer, got {value!r}")
+        return int(value)
+    try:
+        return operator.index(value)
+    except TypeError:
+        raise TypeError(f"expected an integer, got {value!r}") from None
 
 
 def _real(value: Any) -> float:

@@ -327,8 +327,3 @@ def _offset_of(sub: np.ndarray, flat_index: int, origin: np.ndarray | None) -> i
     index = np.unravel_index(flat_index, sub.shape[:-1])
     address = sub.__array_interface__["data"][0] + sum(int(i) * s for i, s in zip(index, sub.strides))
     return address - origin.__array_interface__["data"][0]
-
-
-def parse_tokens(text: bytes | str) -> list[float]:
-    """Every whitespace-separated number of `text` (slow; for small or irregular parts)."""
-    return [parse_number(t) for t in text.split()]
