@@ -1,9 +1,11 @@
 """Readers for AUTO-07p's files: fort.7 / b.NAME (bifurcation diagram), fort.8 / s.NAME
 (solutions), fort.9 / d.NAME (diagnostics), and constants files c.NAME (read and write).
 
-Parsers only: text -> dataclasses holding numpy arrays.  Imports numpy and the standard
-library, nothing else of the package.  Every malformed input raises `ParseError` naming
-the file and line.
+Parsers only: text -> dataclasses holding numpy arrays (read-only).  Imports numpy and
+the standard library, nothing else of the package.  Every malformed input raises
+`ParseError` (a ValueError) naming the file and line, an empty file included: AUTO writes
+no fort.8 or fort.9 for some runs and the runner then keeps empty s./d. files, which
+``read_fort8(path, allow_empty=True)`` and ``read_fort9(path, allow_empty=True)`` accept.
 
 The three output files of one run link through the labels: a point of a `Branch` with
 ``lab != 0`` has its full solution in ``solution_by_label(read_fort8(s), lab)`` and its
