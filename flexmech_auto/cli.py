@@ -8,12 +8,19 @@
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 from pathlib import Path
 
 from . import __version__
 from .runner import AutoError, AutoInstall
+
+
+def write_text_atomic(path, text):
+    """pipeline.write_text_atomic, imported when first used (the pipeline imports sympy,
+    which `flexmech info` does not need)."""
+    from .pipeline import write_text_atomic as write
+
+    write(path, text)
 
 
 def _parse_sets(items: list[str]) -> dict[str, float]:
@@ -113,19 +120,11 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
     plot_experiment(cases, paper_experiment_rig(), out / "fig6_resonance_curves_rpm.png",
                     "Slider-crank apparatus of sec. 4.1.2 (M = 9.2, 38 Hz rod), paper Fig. 6")
     csv, md = experiment_table(cases)
-    for name, text in (("events_vs_paper.csv", csv), ("events_vs_paper.md", md)):
-        tmp = out / f".{name}.tmp{os.getpid()}"
-        tmp.write_text(text)
-        os.replace(tmp, out / name)
+    write_text_atomic(out / "events_vs_paper.csv", csv)
+    write_text_atomic(out / "events_vs_paper.md", md)
     print(md)
     print(f"wrote {out / 'fig6_resonance_curves_rpm.png'}, {out / 'events_vs_paper.md'}")
     return 0
-
-
-def _write_text_atomic(path: Path, text: str) -> None:
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    tmp.write_text(text)
-    os.replace(tmp, path)
 
 
 def _cmd_four_bar_study(args: argparse.Namespace) -> int:
@@ -163,7 +162,7 @@ def _cmd_four_bar_study(args: argparse.Namespace) -> int:
         for c in curves:
             for e in c.events:
                 lines.append(f"| {fig} | {key} = {c.parameters[key]:g} | {e.type} | {e.V:.5f} | {e.amplitude:.4f} | {e.piece} |")
-    _write_text_atomic(out / "events.md", f"Four-bar events ({conventions}).\n\n" + "\n".join(lines) + "\n")
+    write_text_atomic(out / "events.md", f"Four-bar events ({conventions}).\n\n" + "\n".join(lines) + "\n")
     print("\n".join(lines))
     print(f"wrote {out}/fig8_resonance_curves.png, fig9_boundaries.png, fig10_resonance_curves.png, events.md")
     return 0
@@ -189,10 +188,8 @@ def _cmd_slider_crank_study(args: argparse.Namespace) -> int:
                                 "Slider-crank resonance curves, M = 2, mu1 = 0.085 (paper Fig. 4)",
                                 labels=[f"R1 = {c.parameters['R1']:g}" for c in curves])
     csv, md = comparison_table(rows)
-    for name, text in (("events_vs_paper.csv", csv), ("events_vs_paper.md", md)):
-        tmp = out / f".{name}.tmp{os.getpid()}"
-        tmp.write_text(text)
-        os.replace(tmp, out / name)
+    write_text_atomic(out / "events_vs_paper.csv", csv)
+    write_text_atomic(out / "events_vs_paper.md", md)
     print(md)
     print(f"wrote {fig}, {out / 'events_vs_paper.csv'}, {out / 'events_vs_paper.md'}")
     return 0

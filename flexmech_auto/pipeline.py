@@ -257,9 +257,7 @@ def write_curve_outputs(curve: ResonanceCurve, out: Path, request: dict | None =
     """``curve.csv`` and ``events.json`` in `out`, each written atomically (events.json
     last: its presence, with the same `request`, marks the case finished)."""
     out.mkdir(parents=True, exist_ok=True)
-    tmp = out / f".curve.csv.tmp{os.getpid()}"
-    write_curve_csv(curve, tmp)
-    os.replace(tmp, out / "curve.csv")
+    _atomic(out / "curve.csv", lambda tmp: write_curve_csv(curve, tmp))
     doc = {
         "model": curve.model,
         "parameters": curve.parameters,
@@ -275,9 +273,7 @@ def write_curve_outputs(curve: ResonanceCurve, out: Path, request: dict | None =
         "pieces": pieces if pieces is not None else [[["sweep", False]]],
         "request": request,
     }
-    tmp = out / f".events.json.tmp{os.getpid()}"
-    tmp.write_text(json.dumps(doc, indent=2) + "\n")
-    os.replace(tmp, out / "events.json")
+    write_text_atomic(out / "events.json", json.dumps(doc, indent=2) + "\n")
 
 
 # ---------------------------------------------------------------------------------------
@@ -520,9 +516,16 @@ def compute_boundaries(
 
 
 def _atomic(path: Path, write: Callable[[Path], None]) -> None:
+    """Write `path` through a temporary file and a rename: readers never see half a file."""
+    path = Path(path)
     tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
     write(tmp)
     os.replace(tmp, path)
+
+
+def write_text_atomic(path: str | os.PathLike, text: str) -> None:
+    """`path` gets `text`, atomically."""
+    _atomic(Path(path), lambda tmp: tmp.write_text(text))
 
 
 @dataclass(frozen=True)

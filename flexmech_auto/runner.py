@@ -175,6 +175,18 @@ def _run_tool(cmd: Sequence[str], cwd: Path, what: str) -> None:
         )
 
 
+def _build_key(sources: list[Path], include_dirs: list[Path], flags: str) -> str:
+    """Hash of every source's name and bytes, the headers in the include directories and
+    the flags: what decides whether a cached build is still good."""
+    digest = hashlib.sha256(flags.encode())
+    for s in sources:
+        digest.update(s.name.encode() + b"\0" + s.read_bytes() + b"\0")
+    for d in include_dirs:  # headers change the build too
+        for h in sorted(d.glob("*.h")):
+            digest.update(h.name.encode() + b"\0" + h.read_bytes() + b"\0")
+    return digest.hexdigest()[:16]
+
+
 def build_executable(
     source: str | os.PathLike,
     install: AutoInstall,
@@ -216,14 +228,7 @@ def build_executable(
         if not s.is_file():
             raise AutoBuildError(f"source file not found: {s}")
     includes = [Path(d).resolve() for d in include_dirs]
-    digest = hashlib.sha256()
-    for s in sources:
-        digest.update(s.name.encode() + b"\0" + s.read_bytes() + b"\0")
-    for d in includes:  # headers change the build too
-        for h in sorted(d.glob("*.h")):
-            digest.update(h.name.encode() + b"\0" + h.read_bytes() + b"\0")
-    digest.update(repr((toolchain, str(install.root), str(install.include_dir))).encode())
-    key = digest.hexdigest()[:16]
+    key = _build_key(sources, includes, repr((toolchain, str(install.root), str(install.include_dir))))
     cache = Path(cache_dir).resolve() / f"{source.stem}-{key}"
     exe = cache / f"{source.stem}.exe"
     if exe.is_file():
@@ -504,13 +509,7 @@ def build_shared_library(
     includes = [Path(d).resolve() for d in include_dirs]
     if install is not None:
         includes.append(install.include_dir)
-    digest = hashlib.sha256(_GETP_STUB.encode())
-    for s in sources:
-        digest.update(s.name.encode() + b"\0" + s.read_bytes() + b"\0")
-    for d in includes:
-        for h in sorted(d.glob("*.h")):
-            digest.update(h.name.encode() + b"\0" + h.read_bytes() + b"\0")
-    cache = Path(cache_dir).resolve() / f"{source.stem}-so-{digest.hexdigest()[:16]}"
+    cache = Path(cache_dir).resolve() / f"{source.stem}-so-{_build_key(sources, includes, _GETP_STUB + cc)}"
     lib = cache / f"lib{source.stem}.so"
     if lib.is_file():
         return lib
