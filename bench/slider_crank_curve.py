@@ -135,6 +135,20 @@ def run() -> dict:
         auto_seconds = sum(totals)
         lp = [e.V for e in curve.events if e.type == "LP"]
         pd = [e.V for e in curve.events if e.type == "PD"]
+        # Accuracy: the same curve with a mesh twice as fine, steps 5x smaller and tighter
+        # tolerances, as the reference for "every event located to 1e-4".
+        from flexmech_auto.codegen import constants as K
+
+        saved = (dict(K.PERIODIC_DEFAULTS), dict(K.SWEEP_STEPS))
+        K.PERIODIC_DEFAULTS.update(NTST=80, EPSL=1e-10, EPSU=1e-10, EPSS=1e-8)
+        K.SWEEP_STEPS.update(DSMAX=0.002, DS=0.002, NMX=20000)
+        try:
+            fine = compute_curve("slider_crank", PARAMS, 0.1, 1.35, work / "fine", install=install, progress=None)
+        finally:
+            K.PERIODIC_DEFAULTS.clear(); K.PERIODIC_DEFAULTS.update(saved[0])
+            K.SWEEP_STEPS.clear(); K.SWEEP_STEPS.update(saved[1])
+        errors = [abs(a.V - b.V) / b.V for a, b in zip(curve.events, fine.events) if a.type == b.type]
+        same_events = [e.type for e in curve.events] == [e.type for e in fine.events]
 
         # Brute force with the same compiled FUNC.
         lib = build_shared_library(model.source, work / "cache", install=install,
@@ -154,6 +168,8 @@ def run() -> dict:
         "curve_wall_s_compile_excluded": t_curve,
         "curve_wall_s_compile_included": t_curve + t_prepare,
         "auto_events": {"LP": lp, "PD": pd},
+        "events_same_as_fine_run": same_events,
+        "max_event_error_vs_fine_run": max(errors) if errors else None,
         "brute_jump_V": jump, "brute_jump_s": t_jump,
         "brute_flip_V": flip, "brute_flip_s": t_flip,
         "brute_rhs_calls": brute.rhs_calls,
@@ -162,6 +178,8 @@ def run() -> dict:
     }
     print("slider-crank resonance curve, R1 = 0.04, M = 2, mu1 = 0.085 (one run, side by side)")
     print(f"  AUTO time (sum of 'Total Time')        {auto_seconds:8.3f} s   LP {lp}  PD {pd}")
+    print(f"  events vs a run with NTST=80, DSMAX/5: same list {same_events}, max relative "
+          f"difference {max(errors) if errors else float('nan'):.1e}")
     print(f"  curve wall, compile excluded           {t_curve:8.3f} s")
     print(f"  curve wall, compile included           {t_curve + t_prepare:8.3f} s")
     print(f"  brute force: jump at V = {jump}         {t_jump:8.3f} s")
