@@ -8,6 +8,9 @@ C user file for AUTO with the partitioned FUNC of section 3 -> periodic-orbit co
 
 __version__ = "0.1.0"
 
+from .fortfiles import (ParseError, read_constants, read_fort7, read_fort8, read_fort9,  # noqa: E402
+                        write_constants)
 from .runner import AutoInstall, RunResult, build_executable, run_auto  # noqa: E402
 
-__all__ = ["AutoInstall", "RunResult", "build_executable", "run_auto", "__version__"]
+__all__ = ["AutoInstall", "ParseError", "RunResult", "build_executable", "read_constants", "read_fort7",
+           "read_fort8", "read_fort9", "run_auto", "write_constants", "__version__"]
