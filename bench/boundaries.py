@@ -51,7 +51,7 @@ def run() -> dict:
         t_loci = time.perf_counter() - t0
         t0 = time.perf_counter()
         fast = compute_boundaries("slider_crank", VALUES, SEED_GRID, 0.2, 1.4, work / "seeds", workers=2,
-                                  install=install, progress=None)
+                                  install=install, progress=None, R1_range=(GRID[0], GRID[-1]))
         t_fast = time.perf_counter() - t0
         # the fast loci must explain every event of the full sweep (1e-3)
         from flexmech_auto.analysis.boundaries import locus_of

@@ -1,10 +1,13 @@
 """The one place that chains generate -> build -> run AUTO -> parse -> analyse.
 
-`compute_curve` computes one resonance curve of a catalog model: a homotopy from the
-exact trivial orbit of STPNT to the requested crank length, the sweep in crank speed,
-and re-location (with smaller steps) of every stability change AUTO stepped over.  Each
-case runs in its own directory and keeps AUTO's raw files next to its parsed results,
-which are written atomically.
+`compute_curve` computes one resonance curve of a catalog model: homotopies from the
+exact trivial orbit of STPNT to the requested crank length at several seed speeds, the
+sweeps in crank speed from each seed that starts a new piece, and re-location (with
+smaller steps) of every stability change AUTO stepped over.  `run_sweep` runs curves
+over a grid of crank lengths in parallel and resumes finished ones; `compute_boundaries`
+adds AUTO's two-parameter loci (paper Fig. 5); `compute_experiment` the section 4.1.2
+apparatus in physical units.  Each case runs in its own directory and keeps AUTO's raw
+files next to its parsed results, which are written atomically.
 """
 
 from __future__ import annotations
@@ -64,21 +67,19 @@ def _cache_dir() -> Path:
 def prepare_model(name: str, install: AutoInstall | None = None, cache_dir: Path | None = None) -> Model:
     """Derive, render and build model `name` (cached in-process and on disk by content)."""
     install = install or AutoInstall.locate()
-    key = (name, install.root)
-    if key in _MODEL_CACHE:
+    cache = Path(cache_dir or _cache_dir())
+    key = (name, install.root, cache)
+    if key in _MODEL_CACHE and _MODEL_CACHE[key].executable.is_file() and _MODEL_CACHE[key].source.is_file():
         return _MODEL_CACHE[key]
     entry = catalog_entry(name)
     mechanism = entry.build(**entry.kwargs)
     eom = derive_eom(mechanism)
     text = render_c(eom, entry.spec)
-    cache = Path(cache_dir or _cache_dir())
     src_dir = cache / "src"
     src_dir.mkdir(parents=True, exist_ok=True)
     src = src_dir / f"{name}.c"
     if not src.is_file() or src.read_text() != text:
-        tmp = src.with_name(src.name + f".tmp{os.getpid()}")
-        tmp.write_text(text)
-        os.replace(tmp, src)
+        write_text_atomic(src, text)
     exe = build_executable(src, install, cache / "exe", extra_sources=[CSRC / s for s in CSRC_SOURCES],
                            include_dirs=[CSRC])
     model = Model(name, entry, mechanism, layout_of(eom), src, exe)
@@ -87,7 +88,7 @@ def prepare_model(name: str, install: AutoInstall | None = None, cache_dir: Path
 
 
 def _write_constants(path: Path, constants) -> Path:
-    path.write_text(render_constants(constants))
+    write_text_atomic(path, render_constants(constants))
     return path
 
 
@@ -473,12 +474,15 @@ def compute_boundaries(
     progress: Callable[[str], None] | None = _progress_default,
     scheduler: str | None = None,
     tol: float = 1e-3,
+    R1_range: tuple[float, float] | None = None,
 ) -> Boundaries:
     """Stability boundaries two ways: events of a sweep over `R1_values`, and AUTO loci
     (ISW=2) continued from every event that no earlier locus passes within `tol` of.
 
     Writes ``sweep_events.csv`` and ``loci.csv`` in `out` (atomically); the curves are
-    in ``out/R1_*/`` and the loci's AUTO files in ``out/loci/``."""
+    in ``out/R1_*/`` and the loci's AUTO files in ``out/loci/``.  The loci run over
+    `R1_range` (default: the sweep's own range), so a few seed curves can map a wider
+    plane."""
     from .analysis.boundaries import Locus, label_events, locus_of, write_loci_csv, write_sweep_events_csv
 
     say = progress or (lambda m: None)
@@ -490,7 +494,8 @@ def compute_boundaries(
     _atomic(out / "sweep_events.csv", lambda path: write_sweep_events_csv(points, path))
     model = prepare_model(name, install)
     entry = model.entry
-    bounds = {entry.homotopy: (float(min(R1_values)), float(max(R1_values))), entry.continuation: (V_min, V_max)}
+    lo, hi = R1_range if R1_range is not None else (float(min(R1_values)), float(max(R1_values)))
+    bounds = {entry.homotopy: (lo, hi), entry.continuation: (V_min, V_max)}
     loci: list = []
     for curve in curves:
         events = [e for e in curve.events if e.type in ("LP", "PD")]
