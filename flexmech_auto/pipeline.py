@@ -191,7 +191,7 @@ def compute_curve(
     curve = combine_pieces(pieces, raw=raw_files)
     say(f"[{name}] {len(curve.V)} points in {len(pieces)} piece(s), {len(curve.events)} events ({seconds:.2f} s of AUTO)")
     write_curve_outputs(curve, out, request=_request(params, V_min, V_max, amp_max, n_seeds),
-                        continuation=cont, amplitude=amp_name, pieces=runs_of_piece)
+                        continuation=cont, amplitude=amp_name, pieces=runs_of_piece, origin=entry.spec.origin)
     return curve
 
 
@@ -254,13 +254,15 @@ def _relocate_stepped_over(model: Model, curve: ResonanceCurve, c2, sweep_run, r
 
 
 def write_curve_outputs(curve: ResonanceCurve, out: Path, request: dict | None = None,
-                        continuation: str = "V", amplitude: str = "AMPLITUDE", pieces: list | None = None) -> None:
+                        continuation: str = "V", amplitude: str = "AMPLITUDE", pieces: list | None = None,
+                        origin: str = "") -> None:
     """``curve.csv`` and ``events.json`` in `out`, each written atomically (events.json
     last: its presence, with the same `request`, marks the case finished)."""
     out.mkdir(parents=True, exist_ok=True)
     _atomic(out / "curve.csv", lambda tmp: write_curve_csv(curve, tmp))
     doc = {
         "model": curve.model,
+        "origin": origin,     # the mechanism and its conventions (e.g. the four-bar's rotation and branch)
         "parameters": curve.parameters,
         "events": [e.to_dict() for e in curve.events],
         "unresolved_stability_changes": [

@@ -94,3 +94,19 @@ def test_four_bar_events_say_their_piece(fig8):
     assert curve.n_pieces >= 2
     assert {e.piece for e in curve.events} <= set(range(curve.n_pieces))
     assert len({e.piece for e in curve.events}) >= 2
+
+
+def test_four_bar_conventions_clockwise_equals_crossed_by_mirror_symmetry(auto_install, tmp_path):
+    # Reflecting the linkage in the ground line turns a counter-clockwise crank on the
+    # crossed branch into a clockwise crank on the open one: the two curves must agree
+    # (to the continuation's accuracy, 1e-6), while both differ from the default
+    # (counter-clockwise, open) at the 1e-3 level, as issue 6 warns.
+    values = {**FOUR_BAR_FIG8["fixed"], "R1": 0.04}
+    cw = compute_curve("four_bar_cw", values, 0.1, 1.35, tmp_path / "cw", install=auto_install, progress=None)
+    crossed = compute_curve("four_bar_crossed", values, 0.1, 1.35, tmp_path / "x", install=auto_install, progress=None)
+    ccw = compute_curve("four_bar", values, 0.1, 1.35, tmp_path / "ccw", install=auto_install, progress=None)
+    assert [e.type for e in cw.events] == [e.type for e in crossed.events]
+    np.testing.assert_allclose([e.V for e in cw.events], [e.V for e in crossed.events], rtol=1e-6)
+    jump_ccw = max(e.V for e in ccw.events_of("LP"))
+    jump_cw = max(e.V for e in cw.events_of("LP"))
+    assert 1e-5 < abs(jump_cw - jump_ccw) / jump_ccw < 1e-2

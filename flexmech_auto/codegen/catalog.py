@@ -44,7 +44,7 @@ of mass M = m3/(mbar L) pivoted at (R4, 0); open assembly (B above the ground li
 
 
 def _entries() -> dict[str, CatalogEntry]:
-    return {
+    entries = {
         "slider_crank": CatalogEntry(
             build=slider_crank,
             kwargs={"n_modes": 1},
@@ -91,6 +91,32 @@ def _entries() -> dict[str, CatalogEntry]:
             continuation="V",
         ),
     }
+    # The four-bar's other conventions (issue 6: the direction of rotation and the
+    # assembly branch move the speeds at the 1e-3 level): clockwise crank, crossed branch.
+    base = entries["four_bar"]
+    variants = (
+        ("_cw", {"direction": -1},
+         ("counter-clockwise, crank angle u from the ground\nline", "clockwise, crank angle -u from the ground\nline")),
+        ("_crossed", {"branch": "crossed"},
+         ("open assembly (B above the ground line)", "crossed assembly (B below the ground line)")),
+    )
+    for suffix, kwargs, (old_words, new_words) in variants:
+        call = {"n_modes": 1, "direction": 1, "branch": "open", **kwargs}
+        entries["four_bar" + suffix] = CatalogEntry(
+            build=four_bar,
+            kwargs=call,
+            spec=ModelSpec(
+                name="four_bar" + suffix,
+                origin=f"flexmech_auto.mechanisms.four_bar:four_bar(n_modes=1, direction={call['direction']}, "
+                       f"branch={call['branch']!r})",
+                start=base.spec.start,
+                start_note=base.spec.start_note,
+                description=base.spec.description.replace(old_words, new_words),
+            ),
+            homotopy="R1",
+            continuation="V",
+        )
+    return entries
 
 
 CATALOG = _entries()
