@@ -179,7 +179,7 @@ def compute_curve(
             sub = resonance_curve(name, params, read_fort7(r2.b), read_fort9(r2.d), continuation=cont,
                                   amplitude=amp_name, source=run_name)
             if refine:
-                sub = _relocate_stepped_over(model, sub, c2, r2, raw, say)
+                sub = _relocate_stepped_over(model, sub, c2, r2, raw, say, seed=r1.s)
             parts.append((sub, sign < 0))
             names.append([run_name, sign < 0])
         pieces.append(join_runs(parts))
@@ -203,10 +203,12 @@ def seed_speeds(V_min: float, V_max: float, n_seeds: int) -> list[float]:
     return [V_min] + [V_min + (V_max - V_min) * k / n_seeds for k in range(1, n_seeds)]
 
 
-def _relocate_stepped_over(model: Model, curve: ResonanceCurve, c2, sweep_run, raw: Path, say) -> ResonanceCurve:
+def _relocate_stepped_over(model: Model, curve: ResonanceCurve, c2, sweep_run, raw: Path, say,
+                           seed: Path | None = None) -> ResonanceCurve:
     """Re-run each stability change without an event from the last label before it, with
     smaller steps, until AUTO locates the bifurcation (NOTES pitfall: a complex pair can
-    reach -1 within one step)."""
+    reach -1 within one step).  Before the run's first label, the re-run starts again
+    from the seed orbit (label UZ1 of the homotopy's solutions `seed`)."""
     changes = unlocated_changes(curve)
     if not changes:
         return curve
@@ -216,20 +218,23 @@ def _relocate_stepped_over(model: Model, curve: ResonanceCurve, c2, sweep_run, r
     for n, change in enumerate(changes, start=1):
         point_after = int(curve.point[change.index + 1])
         before = [(p, lab) for p, lab in labelled if p <= int(curve.point[change.index])]
-        if not before:
+        if before:
+            (p0, lab), restart, sign = before[-1], sweep_run.s, 1.0   # the label keeps the run's direction
+        elif seed is not None:
+            (p0, lab), restart, sign = (1, "UZ1"), seed, (1.0 if c2.DS > 0 else -1.0)
+        else:
             continue
-        p0, lab = before[-1]
         steps = point_after - p0 + 2
         dsmax = c2.DSMAX
         found = None
         for round_ in range(1, REFINE_ROUNDS + 1):
             dsmax /= REFINE_FACTOR
             nmx = int(steps * (c2.DSMAX / dsmax)) + 20
-            c = c2.with_(IRS=lab, DS=dsmax, DSMAX=dsmax, NMX=nmx, NPR=100000)
+            c = c2.with_(IRS=lab, DS=sign * dsmax, DSMAX=dsmax, NMX=nmx, NPR=100000)
             tag = f"{sweep_run.name}.refine{n}.{round_}"
             say(f"[{model.name}] stability change near {model.entry.continuation} = {change.V[0]:.5g} without an event "
                 f"({change.kind}?): re-locating from label {lab} with DSMAX = {dsmax:g}")
-            r = run_auto(model.executable, _write_constants(raw / f"c.in.{tag}", c), raw, tag, restart=sweep_run.s)
+            r = run_auto(model.executable, _write_constants(raw / f"c.in.{tag}", c), raw, tag, restart=restart)
             sub = resonance_curve(curve.model, curve.parameters, read_fort7(r.b), read_fort9(r.d),
                                   continuation=model.entry.continuation, amplitude=model.layout.amplitude_name,
                                   source=tag)
@@ -243,10 +248,19 @@ def _relocate_stepped_over(model: Model, curve: ResonanceCurve, c2, sweep_run, r
                 found = hits
                 break
         if found:
-            # a re-run may also meet events the sweep had located already: keep those once
-            found = [e for e in found if not any(o.type == e.type and abs(o.V - e.V) <= 1e-6 * abs(e.V) for o in events)]
+            # A lone event (see unlocated_changes) is replaced by the pair the re-run found,
+            # in the re-run's order; otherwise events the sweep had located already are
+            # kept once.  Either way the new ones sit between the change's two points.
+            lone = [e for e in events if e.index == change.index + 1 and e.type == change.kind]
+            if lone and len(found) > 1:
+                events = [e for e in events if e not in lone]
+                index = change.index + 1
+            else:
+                found = [e for e in found if not any(o.type == e.type and abs(o.V - e.V) <= 1e-6 * abs(e.V)
+                                                     for o in events)]
+                index = change.index
             for e in found:
-                events.append(Event(e.type, e.V, e.amplitude, e.multipliers, change.index, e.source, e.piece, e.label))
+                events.append(Event(e.type, e.V, e.amplitude, e.multipliers, index, e.source, e.piece, e.label))
             say(f"[{model.name}]   located: " + ", ".join(f"{e.type} at {e.V:.6g}" for e in found))
         else:
             say(f"[{model.name}]   not located after {REFINE_ROUNDS} refinements; kept as an unresolved change")

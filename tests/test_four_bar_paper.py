@@ -110,3 +110,12 @@ def test_four_bar_conventions_clockwise_equals_crossed_by_mirror_symmetry(auto_i
     jump_ccw = max(e.V for e in ccw.events_of("LP"))
     jump_cw = max(e.V for e in cw.events_of("LP"))
     assert 1e-5 < abs(jump_cw - jump_ccw) / jump_ccw < 1e-2
+
+
+def test_four_bar_r1_008_narrow_period_doubling_zone_is_resolved_as_a_pair(fig8):
+    # Near V = 0.65 a complex pair of multipliers (|z| = 0.97) meets the real axis, one
+    # multiplier passes -1 and comes back within two steps: AUTO locates one flip and the
+    # orbits on both sides are stable.  The pipeline re-runs the stretch with smaller steps
+    # and reports the zone's two ends (measured: 0.64636 and 0.65024).
+    pds = [e.V for e in fig8[0.08].events_of("PD") if 0.6 < e.V < 0.7]
+    assert len(pds) == 2 and pds[0] < pds[1] and pds[1] - pds[0] < 0.01

@@ -158,7 +158,7 @@ class ResonanceCurve:
         return [e for e in self.events if e.type == kind]
 
     def with_events(self, events: list[Event]) -> "ResonanceCurve":
-        ordered = sorted(events, key=lambda e: (e.index, e.V))
+        ordered = sorted(events, key=lambda e: e.index)   # stable: events at one index keep their order
         return ResonanceCurve(self.model, self.parameters, self.V, self.amplitude, self.stable,
                               self.branch, self.point, self.multipliers, ordered, self.raw, self.piece)
 
@@ -203,7 +203,7 @@ def join_runs(parts: list[tuple["ResonanceCurve", bool]]) -> "ResonanceCurve":
     first = parts[0][0]
     return ResonanceCurve(first.model, first.parameters, np.array(V, float), np.array(amp, float),
                           np.array(stable, bool), np.array(br, int), np.array(pt, int), mult,
-                          sorted(events, key=lambda e: (e.index, e.V)), {})
+                          sorted(events, key=lambda e: e.index), {})
 
 
 def combine_pieces(pieces: list["ResonanceCurve"], raw: dict | None = None) -> "ResonanceCurve":
@@ -280,13 +280,24 @@ def resonance_curve(model: str, parameters: dict, branches, diagnostics, continu
 
 
 def unlocated_changes(curve: ResonanceCurve) -> list[StabilityChange]:
-    """Stability changes between neighbouring points with no event at either point.
+    """Stability changes between neighbouring points with no event at either point, and
+    lone events on a stable stretch.
 
     AUTO flags the first point after a located bifurcation with the new stability, so a
-    change at point i+1 is explained when point i or i+1 is an event.
+    change at point i+1 is explained when point i or i+1 is an event.  A fold or flip
+    with stable orbits on both sides cannot be alone: a multiplier left the unit circle
+    and came back within a step or two (a narrow period-doubling zone, two folds), and
+    AUTO located only one of the pair; the stretch around it is re-run too.
     """
     explained = {e.index for e in curve.events} | {e.index + 1 for e in curve.events}
     changes = []
+    for e in curve.events:
+        i = e.index
+        if 0 < i < len(curve.V) - 1 and curve.piece[i - 1] == curve.piece[i + 1] and e.type in ("LP", "PD"):
+            if curve.stable[i - 1] and curve.stable[i + 1] and curve.stable[i]:
+                partners = [o for o in curve.events if o is not e and o.type == e.type and abs(o.index - i) <= 1]
+                if not partners:
+                    changes.append(StabilityChange(i - 1, (float(curve.V[i - 1]), float(curve.V[i + 1])), e.type))
     for i in range(len(curve.V) - 1):
         if curve.piece[i] != curve.piece[i + 1]:
             continue
