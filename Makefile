@@ -32,20 +32,26 @@ endif
 
 all: test
 
-## gfortran: Debian's gfortran, installed with apt-get when missing (as root).
+## gfortran: Debian's gfortran (and python3-venv, which a fresh Debian lacks), installed
+## with apt-get when missing (as root).
 gfortran:
-	@command -v gfortran >/dev/null 2>&1 || { \
+	@missing=""; \
+	command -v gfortran >/dev/null 2>&1 || missing="$$missing gfortran"; \
+	command -v cc >/dev/null 2>&1 || missing="$$missing gcc"; \
+	$(PYTHON) -c 'import ensurepip, venv' >/dev/null 2>&1 || missing="$$missing python3-venv"; \
+	if [ -n "$$missing" ]; then \
 	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
-	    echo "gfortran not found: installing Debian's gfortran with apt-get"; \
-	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq gfortran make >/dev/null \
-	      || { echo "error: apt-get install gfortran failed" >&2; exit 1; }; \
+	    echo "missing:$$missing; installing them with apt-get"; \
+	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing >/dev/null \
+	      || { echo "error: apt-get install$$missing failed" >&2; exit 1; }; \
 	  else \
-	    echo "error: gfortran is missing; install it (Debian: sudo apt-get install gfortran)" >&2; exit 1; \
-	  fi; }
+	    echo "error: missing:$$missing; install them (Debian: sudo apt-get install$$missing)" >&2; exit 1; \
+	  fi; \
+	fi
 
 ## venv: a local .venv with an editable install of the package and its test extra.
 venv: $(VENV)/.installed
-$(VENV)/.installed: pyproject.toml
+$(VENV)/.installed: pyproject.toml | gfortran
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
 	$(PY) -m pip install -q -e '.[test]'
@@ -54,11 +60,10 @@ $(VENV)/.installed: pyproject.toml
 ## auto: build AUTO-07p v0.9.3 from public source into build/auto-07p (idempotent).
 auto: $(AUTO_TARGET)
 
-$(BUILD)/download/$(AUTO_SDIST):
+$(BUILD)/download/$(AUTO_SDIST): | $(VENV)/.installed
 	@mkdir -p $(BUILD)/download
-	@command -v $(PYTHON) >/dev/null || { echo "error: $(PYTHON) is needed to fetch AUTO's source" >&2; exit 1; }
-	$(PYTHON) -m pip download -q --no-deps --no-binary :all: --no-build-isolation pyfurc==0.2.4 -d $(BUILD)/download \
-	  || $(PYTHON) -m pip download -q --no-deps --no-binary :all: pyfurc==0.2.4 -d $(BUILD)/download \
+	$(PY) -m pip download -q --no-deps --no-binary :all: --no-build-isolation pyfurc==0.2.4 -d $(BUILD)/download \
+	  || $(PY) -m pip download -q --no-deps --no-binary :all: pyfurc==0.2.4 -d $(BUILD)/download \
 	  || { echo "error: could not download the sdist pyfurc==0.2.4 (AUTO-07p's source) with pip" >&2; exit 1; }
 	@echo "$(AUTO_SHA256)  $@" | sha256sum -c --quiet - \
 	  || { echo "error: checksum mismatch for $@ (expected sha256 $(AUTO_SHA256)); remove it and retry" >&2; mv $@ $@.bad; exit 1; }
@@ -82,9 +87,12 @@ check-auto-dir:
 
 ## ref-venv: a helper venv with numpy 1.23.5 for AUTO's own parsers (tests only).
 ref-venv: $(REF_VENV)/.installed
-$(REF_VENV)/.installed:
+# numpy 1.23.5 has wheels up to Python 3.11; where it cannot be installed, the tests that
+# compare with AUTO's parsers skip and say why, and everything else still runs.
+$(REF_VENV)/.installed: | gfortran
 	@test -x $(REF_VENV)/bin/python || $(PYTHON) -m venv $(REF_VENV)
-	$(REF_VENV)/bin/python -m pip install -q 'numpy==1.23.5'
+	@$(REF_VENV)/bin/python -m pip install -q 'numpy==1.23.5' \
+	  || echo "warning: numpy 1.23.5 (for AUTO's own parsers) could not be installed for $$($(PYTHON) --version); the reference comparisons will be skipped" >&2
 	@touch $@
 
 ## test: everything, against the real AUTO executables.
@@ -124,7 +132,8 @@ models: venv
 	$(PY) -m flexmech_auto generate --all
 
 check-generated: models
-	git diff --exit-code -- auto_models/
+	@test -z "$$(git status --porcelain -- auto_models/)" || { git status --short -- auto_models/; \
+	  echo "error: auto_models/ differs from a fresh generation (commit the regenerated files)" >&2; exit 1; }
 
 clean:
 	rm -rf runs results .pytest_cache

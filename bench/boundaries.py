@@ -19,9 +19,9 @@ import tempfile
 import time
 from pathlib import Path
 
-from flexmech_auto import pipeline
 from flexmech_auto.pipeline import CSRC, CSRC_SOURCES, compute_boundaries, prepare_model, run_sweep
-from flexmech_auto.runner import AutoInstall, NativeFunc, build_shared_library
+from flexmech_auto.native import NativeFunc, build_shared_library
+from flexmech_auto.runner import AutoInstall
 
 from .slider_crank_curve import BruteForce
 

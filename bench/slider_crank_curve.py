@@ -20,7 +20,8 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from flexmech_auto.pipeline import CSRC, CSRC_SOURCES, compute_curve, prepare_model
-from flexmech_auto.runner import AutoInstall, NativeFunc, build_shared_library
+from flexmech_auto.native import NativeFunc, build_shared_library
+from flexmech_auto.runner import AutoInstall
 
 PARAMS = {"R1": 0.04, "M": 2.0, "mu1": 0.085, "F": 0.0}
 TWO_PI = 2.0 * np.pi

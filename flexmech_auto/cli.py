@@ -8,6 +8,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 
@@ -82,7 +83,7 @@ def _parse_range(text: str, default_step: float = 0.01) -> list[float]:
     if len(nums) not in (2, 3) or nums[1] <= nums[0] or (len(nums) == 3 and nums[2] <= 0):
         raise ValueError(f"--R1 takes a:b or a:b:step with a < b and step > 0, got {text!r}")
     step = nums[2] if len(nums) == 3 else default_step
-    n = int(round((nums[1] - nums[0]) / step)) + 1
+    n = int(math.floor((nums[1] - nums[0]) / step + 1e-9)) + 1     # never past b
     return [round(nums[0] + k * step, 10) for k in range(n)]
 
 

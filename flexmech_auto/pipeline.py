@@ -12,6 +12,7 @@ files next to its parsed results, which are written atomically.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import sys
@@ -28,8 +29,8 @@ from .codegen.auto_c import layout_of, render_c
 from .codegen.catalog import catalog_entry
 from .codegen.constants import homotopy_constants, render_constants, sweep_constants
 from .eom import derive_eom
-from .fortfiles import read_fort7, read_fort8, read_fort9
-from .runner import AutoInstall, build_executable, run_auto
+from .fortfiles import ParseError, read_fort7, read_fort8, read_fort9
+from .runner import AutoError, AutoInstall, build_executable, run_auto
 
 CSRC = Path(__file__).resolve().parent.parent / "csrc"
 CSRC_SOURCES = ("fm_linalg.c", "fm_newton.c")
@@ -55,6 +56,7 @@ class Model:
     layout: object
     source: Path
     executable: Path
+    content_hash: str
 
 
 _MODEL_CACHE: dict[tuple, Model] = {}
@@ -82,7 +84,7 @@ def prepare_model(name: str, install: AutoInstall | None = None, cache_dir: Path
         write_text_atomic(src, text)
     exe = build_executable(src, install, cache / "exe", extra_sources=[CSRC / s for s in CSRC_SOURCES],
                            include_dirs=[CSRC])
-    model = Model(name, entry, mechanism, layout_of(eom), src, exe)
+    model = Model(name, entry, mechanism, layout_of(eom), src, exe, hashlib.sha256(text.encode()).hexdigest()[:16])
     _MODEL_CACHE[key] = model
     return model
 
@@ -140,6 +142,10 @@ def compute_curve(
     out = Path(out)
     raw = out / "raw"
     raw.mkdir(parents=True, exist_ok=True)
+    # events.json marks a finished case: it goes first, so that a run stopped half-way
+    # (its raw files new, its events not) is never taken for a finished one.
+    for stale in ("events.json", "failed.txt"):
+        (out / stale).unlink(missing_ok=True)
     amp_name = layout.amplitude_name
     target = params[entry.homotopy]
     seeds = seed_speeds(V_min, V_max, n_seeds)
@@ -154,9 +160,14 @@ def compute_curve(
         r1 = run_auto(model.executable, _write_constants(raw / f"c.in.homotopy{tag}", c1), raw, f"homotopy{tag}")
         seconds += r1.seconds
         raw_files[f"b.homotopy{tag}"] = r1.b
-        end = read_fort7(r1.b)[-1]
+        branches = read_fort7(r1.b)
+        if r1.stopped or not branches or len(branches[-1].pt) == 0:
+            say(f"[{name}]   the homotopy failed ({r1.stopped or 'AUTO wrote no point'}); seed skipped")
+            continue
+        end = branches[-1]
         amp_seed = float(end.column(amp_name)[-1])
-        if abs(float(end.column(entry.homotopy)[-1]) - target) > 1e-6 * max(1.0, abs(target)):
+        reached = float(end.column(entry.homotopy)[-1])
+        if not (np.isfinite(amp_seed) and abs(reached - target) <= 1e-6 * max(1.0, abs(target))):
             say(f"[{name}]   the homotopy did not reach {entry.homotopy} = {target:g} (a fold in {entry.homotopy}); seed skipped")
             continue
         if amp_seed > amp_max:
@@ -190,7 +201,7 @@ def compute_curve(
                          f"{', '.join(f'{v:.4g}' for v in seeds)}; raise --amp-max or change the range")
     curve = combine_pieces(pieces, raw=raw_files)
     say(f"[{name}] {len(curve.V)} points in {len(pieces)} piece(s), {len(curve.events)} events ({seconds:.2f} s of AUTO)")
-    write_curve_outputs(curve, out, request=_request(params, V_min, V_max, amp_max, n_seeds),
+    write_curve_outputs(curve, out, request=_request(params, V_min, V_max, amp_max, n_seeds, model.content_hash),
                         continuation=cont, amplitude=amp_name, pieces=runs_of_piece, origin=entry.spec.origin)
     return curve
 
@@ -212,8 +223,10 @@ def _relocate_stepped_over(model: Model, curve: ResonanceCurve, c2, sweep_run, r
     changes = unlocated_changes(curve)
     if not changes:
         return curve
-    solutions = read_fort8(sweep_run.s)
-    labelled = sorted((s.point, s.label) for s in solutions)
+    try:
+        labelled = sorted((s.point, s.label) for s in read_fort8(sweep_run.s, allow_empty=True))
+    except ParseError:          # e.g. a run stopped at a NaN: restart from the seed only
+        labelled = []
     events = list(curve.events)
     for n, change in enumerate(changes, start=1):
         point_after = int(curve.point[change.index + 1])
@@ -234,10 +247,14 @@ def _relocate_stepped_over(model: Model, curve: ResonanceCurve, c2, sweep_run, r
             tag = f"{sweep_run.name}.refine{n}.{round_}"
             say(f"[{model.name}] stability change near {model.entry.continuation} = {change.V[0]:.5g} without an event "
                 f"({change.kind}?): re-locating from label {lab} with DSMAX = {dsmax:g}")
-            r = run_auto(model.executable, _write_constants(raw / f"c.in.{tag}", c), raw, tag, restart=restart)
-            sub = resonance_curve(curve.model, curve.parameters, read_fort7(r.b), read_fort9(r.d),
-                                  continuation=model.entry.continuation, amplitude=model.layout.amplitude_name,
-                                  source=tag)
+            try:
+                r = run_auto(model.executable, _write_constants(raw / f"c.in.{tag}", c), raw, tag, restart=restart)
+                sub = resonance_curve(curve.model, curve.parameters, read_fort7(r.b), read_fort9(r.d),
+                                      continuation=model.entry.continuation, amplitude=model.layout.amplitude_name,
+                                      source=tag)
+            except (AutoError, ParseError) as err:   # the sweep stands; this change stays unresolved
+                say(f"[{model.name}]   re-location {tag} failed: {str(err).splitlines()[0]}")
+                break
             # A fold's V lies beyond both points that bracket it (it is the turning point),
             # by about the step times the curvature: search one bracket width further, and
             # 0.1 % of V.
@@ -260,7 +277,8 @@ def _relocate_stepped_over(model: Model, curve: ResonanceCurve, c2, sweep_run, r
                                                      for o in events)]
                 index = change.index
             for e in found:
-                events.append(Event(e.type, e.V, e.amplitude, e.multipliers, index, e.source, e.piece, e.label))
+                events.append(Event(e.type, e.V, e.amplitude, e.multipliers, index, e.source, e.piece, e.label,
+                                    between=not (lone and len(found) > 1)))
             say(f"[{model.name}]   located: " + ", ".join(f"{e.type} at {e.V:.6g}" for e in found))
         else:
             say(f"[{model.name}]   not located after {REFINE_ROUNDS} refinements; kept as an unresolved change")
@@ -280,9 +298,7 @@ def write_curve_outputs(curve: ResonanceCurve, out: Path, request: dict | None =
         "parameters": curve.parameters,
         "events": [e.to_dict() for e in curve.events],
         "unresolved_stability_changes": [
-            {"index": c.index, "V": list(c.V), "kind": c.kind}
-            for c in unlocated_changes(curve)
-            if not any(e.index == c.index for e in curve.events)
+            {"index": c.index, "V": list(c.V), "kind": c.kind} for c in unlocated_changes(curve)
         ],
         "raw": {k: os.path.relpath(v, out) for k, v in curve.raw.items()},
         "continuation": continuation,
@@ -310,7 +326,8 @@ def load_curve(out: str | os.PathLike) -> ResonanceCurve:
         pieces.append(join_runs(parts))
     curve = combine_pieces(pieces, raw=raw)
     events = [Event(e["type"], e["V"], e["amplitude"], np.array([complex(*z) for z in e["multipliers"]]),
-                    e["index"], e["source"], e.get("piece", 0), e.get("label", 0)) for e in doc["events"]]
+                    e["index"], e["source"], e.get("piece", 0), e.get("label", 0), e.get("between", False))
+              for e in doc["events"]]
     return curve.with_events(events)
 
 
@@ -332,13 +349,14 @@ class SweepCase:
 
 
 def _sweep_worker(args) -> tuple[str, str]:
-    name, values, V_min, V_max, amp_max, out, auto_dir, cache_dir = args
+    name, values, V_min, V_max, amp_max, out, auto_dir, cache_dir, n_seeds = args
     os.environ["OMP_NUM_THREADS"] = "1"
     if cache_dir:
         os.environ["FLEXMECH_CACHE"] = cache_dir
     try:
         install = AutoInstall.locate(auto_dir)
-        compute_curve(name, values, V_min, V_max, out, amp_max=amp_max, install=install, progress=None)
+        compute_curve(name, values, V_min, V_max, out, amp_max=amp_max, install=install, progress=None,
+                      n_seeds=n_seeds)
         return "computed", ""
     except Exception as err:  # reported per case; the sweep goes on
         Path(out).mkdir(parents=True, exist_ok=True)
@@ -359,6 +377,7 @@ def run_sweep(
     install: AutoInstall | None = None,
     progress: Callable[[str], None] | None = _progress_default,
     scheduler: str | None = None,
+    n_seeds: int = DEFAULT_SEEDS,
 ) -> tuple[list[ResonanceCurve], list[SweepCase]]:
     """Resonance curves at every crank length of `R1_values`, each in ``out/R1_<value>/``.
 
@@ -370,21 +389,30 @@ def run_sweep(
     say = progress or (lambda m: None)
     entry = catalog_entry(name)
     homotopy = entry.homotopy
+    if not (0 < V_min < V_max):
+        raise ValueError(f"the crank-speed range needs 0 < V_min < V_max; got V_min={V_min}, V_max={V_max}")
+    R1_values = list(dict.fromkeys(float(r) for r in R1_values))      # each crank length once, in order
+    mechanism = entry.build(**entry.kwargs)
+    for r in R1_values:                                                # every case valid before any runs
+        mechanism.validate({**values, homotopy: r})
+    dirs = {r: f"{homotopy}_{r:.10g}" for r in R1_values}
+    if len(set(dirs.values())) != len(dirs):
+        raise ValueError(f"crank lengths too close to keep apart in directory names: {sorted(R1_values)}")
     install = install or AutoInstall.locate()
-    mechanism = prepare_model(name, install).mechanism   # derive, render, build once, before the workers
+    model = prepare_model(name, install)   # derive, render, build once, before the workers
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     cases, todo = {}, []
     for r in R1_values:
-        case_values = {**values, homotopy: float(r)}
+        case_values = {**values, homotopy: r}
         params = mechanism.validate(case_values)
-        case_dir = out / f"{homotopy}_{float(r):g}"
-        request = _request(params, V_min, V_max, amp_max)   # as compute_curve records it
+        case_dir = out / dirs[r]
+        request = _request(params, V_min, V_max, amp_max, n_seeds, model.content_hash)  # as compute_curve writes it
         if _finished(case_dir, request):
-            cases[float(r)] = SweepCase(float(r), case_dir, "resumed")
+            cases[r] = SweepCase(r, case_dir, "resumed")
         else:
-            todo.append((float(r), (name, case_values, V_min, V_max, amp_max, str(case_dir), str(install.root),
-                                    os.environ.get("FLEXMECH_CACHE"))))
+            todo.append((r, (name, case_values, V_min, V_max, amp_max, str(case_dir), str(install.root),
+                             os.environ.get("FLEXMECH_CACHE"), n_seeds)))
     n, done = len(R1_values), len(cases)
     if done:
         say(f"[{name}] sweep: {done} of {n} cases already finished in {out}, resumed")
@@ -394,7 +422,7 @@ def run_sweep(
     def report(r, status, message):
         nonlocal done
         done += 1
-        cases[r] = SweepCase(r, out / f"{homotopy}_{r:g}", status, message)
+        cases[r] = SweepCase(r, out / dirs[r], status, message)
         elapsed = time.perf_counter() - start
         bar = "#" * int(30 * done / n) + "." * (30 - int(30 * done / n))
         say(f"[{name}] [{bar}] {done}/{n}  {homotopy} = {r:g}: {status}"
@@ -417,7 +445,7 @@ def run_sweep(
             futures = {pool.submit(_sweep_worker, args): r for r, args in todo}
             for future in as_completed(futures):
                 report(futures[future], *future.result())
-    ordered = [cases[float(r)] for r in R1_values]
+    ordered = [cases[r] for r in R1_values]
     curves = [load_curve(c.out) for c in ordered if c.status != "failed"]
     for c in ordered:
         if c.status == "failed":
@@ -425,9 +453,11 @@ def run_sweep(
     return curves, ordered
 
 
-def _request(values: dict, V_min: float, V_max: float, amp_max: float, n_seeds: int = DEFAULT_SEEDS) -> dict:
+def _request(values: dict, V_min: float, V_max: float, amp_max: float, n_seeds: int, model_hash: str) -> dict:
+    """What decides a case's result: a finished case with the same request is reused.
+    `model_hash` is the generated C file's content hash, so a changed model reruns."""
     return {"parameters": {k: float(v) for k, v in sorted(values.items())}, "V_min": V_min, "V_max": V_max,
-            "amp_max": amp_max, "n_seeds": n_seeds}
+            "amp_max": amp_max, "n_seeds": n_seeds, "model": model_hash}
 
 
 def compute_locus(model: Model, curve: ResonanceCurve, event: Event, bounds: dict, amp_max: float,
@@ -460,9 +490,15 @@ def compute_locus(model: Model, curve: ResonanceCurve, event: Event, bounds: dic
             pieces.append((sign, *(c[:n] for c in cols)))
     bw = [p for p in pieces if p[0] < 0]
     fw = [p for p in pieces if p[0] > 0]
-    R1 = np.concatenate([p[1][::-1] for p in bw] + [p[1] for p in fw])
-    V = np.concatenate([p[2][::-1] for p in bw] + [p[2] for p in fw])
-    amp = np.concatenate([p[3][::-1] for p in bw] + [p[3] for p in fw])
+    # the backward run reversed (its branches in reverse order too), then the forward run
+    # without its first point, which is the backward run's first point as well
+    ordered = [tuple(column[::-1] for column in p[1:]) for p in reversed(bw)]
+    for k, p in enumerate(fw):
+        columns = p[1:]
+        ordered.append(tuple(c[1:] for c in columns) if k == 0 and bw else columns)
+    if not ordered:
+        return None
+    R1, V, amp = (np.concatenate([o[i] for o in ordered]) for i in range(3))
     return R1, V, amp
 
 
@@ -523,7 +559,7 @@ def compute_boundaries(
                 f"{entry.continuation} = {point.V:.5g} in ({entry.continuation}, {entry.homotopy})")
             try:
                 found = compute_locus(model, curve, event, bounds, amp_max, out / "loci", tag)
-            except Exception as err:  # a locus AUTO cannot follow is reported, the rest go on
+            except (AutoError, ParseError) as err:  # a locus AUTO cannot follow is reported, the rest go on
                 say(f"[{name}]   {tag} failed: {err}".splitlines()[0])
                 continue
             if found is None:
@@ -568,8 +604,9 @@ def compute_experiment(out: str | os.PathLike, *, M: float | None = None, rpm_ma
     R1 = a / L from the crank lengths (physical.paper_experiment_rig); M defaults to the
     paper's analysis value 9.2 (the masses give 9.237, see physical.PAPER_M_PRINTED);
     mu1 = 0.085 as the paper pairs with the damping ratio 0.02.  The k-th reported jump
-    (PD) of a crank is compared with the k-th fold (period doubling) along its curve."""
-    from .physical import EXPERIMENT_EVENTS, PAPER_M_PRINTED, PAPER_MU1, paper_experiment_rig
+    of a crank is compared with the k-th fold (LP) along its curve, the k-th reported
+    period doubling with the k-th flip (PD)."""
+    from .physical import EXPERIMENT_EVENTS, INCH, PAPER_M_PRINTED, PAPER_MU1, paper_experiment_rig
 
     rig = paper_experiment_rig()
     M = PAPER_M_PRINTED if M is None else M
@@ -583,7 +620,7 @@ def compute_experiment(out: str | os.PathLike, *, M: float | None = None, rpm_ma
         raise RuntimeError("experiment cases failed: " + "; ".join(f"R1 = {c.R1:g}: {c.message}" for c in failed))
     result = []
     for crank, R1, curve in zip(rig.crank_lengths, R1s, curves):
-        crank_in = crank / 0.0254
+        crank_in = crank / INCH
         reported = [e for e in EXPERIMENT_EVENTS if abs(e.crank_length_in - crank_in) < 1e-9]
         rows = []
         for kind in ("LP", "PD"):

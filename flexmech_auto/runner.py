@@ -228,7 +228,9 @@ def build_executable(
         if not s.is_file():
             raise AutoBuildError(f"source file not found: {s}")
     includes = [Path(d).resolve() for d in include_dirs]
-    key = _build_key(sources, includes, repr((toolchain, str(install.root), str(install.include_dir))))
+    # AUTO rebuilt in place must relink: its objects' sizes and times are part of the key
+    auto_stamp = [(p.name, p.stat().st_size, p.stat().st_mtime_ns) for p in install.objects + [install.lib_dir / "libauto_c.a"]]
+    key = _build_key(sources, includes, repr((toolchain, str(install.root), str(install.include_dir), auto_stamp)))
     cache = Path(cache_dir).resolve() / f"{source.stem}-{key}"
     exe = cache / f"{source.stem}.exe"
     if exe.is_file():
@@ -397,6 +399,7 @@ def run_auto(
         # record in half).
         _truncate_before_nan(scratch / "fort.7", separator=None)
         _truncate_before_nan(scratch / "fort.9", separator=b"=====")
+        _drop_last_fort8_record(scratch / "fort.8")
         _keep_outputs(scratch, workdir, name, output)
         return RunResult(workdir=workdir, name=name, returncode=0, seconds=seconds, stdout=output,
                          stopped=f"AUTO produced NaN in fort.7 line {nan_at} and was stopped; "
@@ -464,6 +467,22 @@ def _truncate_before_nan(path: Path, separator: bytes | None) -> None:
     path.write_bytes(data[:end])
 
 
+def _drop_last_fort8_record(path: Path) -> None:
+    """Cut fort.8 before its last solution, which the kill may have cut in half.  A
+    record starts with a header line of 12 or more integers (IBR NTOT ITP LAB ...; AUTO
+    manual, "fort.8"); the one solution lost is the last label before the NaN."""
+    if not path.is_file():
+        return
+    data = path.read_bytes()
+    starts, pos = [], 0
+    for line in data.splitlines(keepends=True):
+        fields = line.split()
+        if len(fields) >= 12 and all(f.lstrip(b"-").isdigit() for f in fields):
+            starts.append(pos)
+        pos += len(line)
+    path.write_bytes(data[:starts[-1]] if starts else b"")
+
+
 def _flexmech_messages(output: str) -> str:
     return " ".join(line.strip() for line in output.splitlines() if line.startswith("flexmech:"))
 
@@ -481,102 +500,3 @@ def _signal_note(returncode: int) -> str:
         except ValueError:
             return f" (killed by signal {-returncode})"
     return ""
-
-
-# getp() lives in AUTO's Fortran library; a FUNC loaded outside AUTO (tests, benchmarks)
-# never calls PVLS, so a stub that returns NaN is enough to link.
-_GETP_STUB = """#include <math.h>
-double getp(const char *code, int ic, const double *u) { (void)code; (void)ic; (void)u; return NAN; }
-"""
-
-
-def build_shared_library(
-    source: str | os.PathLike,
-    cache_dir: str | os.PathLike,
-    *,
-    install: AutoInstall | None = None,
-    extra_sources: Sequence[str | os.PathLike] = (),
-    include_dirs: Sequence[str | os.PathLike] = (),
-    cc: str = "cc",
-) -> Path:
-    """Compile a C user file into a shared library, to call its FUNC outside AUTO (ctypes).
-
-    The header ``auto_f2c.h`` comes from `install` (or, without one, from /usr/include);
-    ``getp`` is stubbed.  Cached like `build_executable`.
-    """
-    source = Path(source).resolve()
-    sources = [source] + [Path(s).resolve() for s in extra_sources]
-    includes = [Path(d).resolve() for d in include_dirs]
-    if install is not None:
-        includes.append(install.include_dir)
-    cache = Path(cache_dir).resolve() / f"{source.stem}-so-{_build_key(sources, includes, _GETP_STUB + cc)}"
-    lib = cache / f"lib{source.stem}.so"
-    if lib.is_file():
-        return lib
-    tmp = cache.with_name(cache.name + f".tmp{os.getpid()}")
-    shutil.rmtree(tmp, ignore_errors=True)
-    tmp.mkdir(parents=True)
-    stub = tmp / "getp_stub.c"
-    stub.write_text(_GETP_STUB)
-    cmd = [cc, "-O2", "-std=gnu99", "-shared", "-fPIC", *[f"-I{d}" for d in includes],
-           *map(str, sources), str(stub), "-lm", "-o", str(tmp / lib.name)]
-    _run_tool(cmd, tmp, f"building a shared library of {source.name}")
-    try:
-        tmp.rename(cache)
-    except OSError:
-        shutil.rmtree(tmp, ignore_errors=True)
-        if not lib.is_file():
-            raise
-    return lib
-
-
-class NativeFunc:
-    """A model's FUNC called through ctypes: ``f = func(u, par)`` (AUTO's 0-based arrays).
-
-    Parameters
-    ----------
-    library : path
-        From `build_shared_library`.
-    ndim, npar : int
-        State and parameter array lengths.
-    """
-
-    def __init__(self, library: str | os.PathLike, ndim: int, npar: int):
-        import ctypes
-
-        import numpy as np  # only here: the runner itself needs no numpy
-
-        self._np = np
-        self._lib = ctypes.CDLL(str(library))
-        dbl = ctypes.POINTER(ctypes.c_double)
-        # auto_f2c.h makes the hooks static and exports them through the struct `user`
-        # (const user_function_list user = { func, stpnt, ... }); FUNC is its first field.
-        # integer is int there.
-        func_t = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_int, dbl, ctypes.c_void_p, dbl, ctypes.c_int, dbl, dbl, dbl)
-
-        class UserFunctionList(ctypes.Structure):
-            _fields_ = [("func", func_t)]
-
-        self._func = UserFunctionList.in_dll(self._lib, "user").func
-        self.ndim, self.npar = ndim, npar
-        self._f = np.zeros(ndim)
-        self._dbl = dbl
-
-    def __call__(self, u, par):
-        """f(u, par), shape (ndim,)."""
-        return self._call(u, par, 0)[0]
-
-    def jacobian(self, u, par):
-        """(f, dfdu) with FUNC's own dfdu (IJAC=1), dfdu[i, j] = df_i/du_j, shape (ndim, ndim)."""
-        return self._call(u, par, 1)
-
-    def _call(self, u, par, ijac):
-        np = self._np
-        u = np.ascontiguousarray(u, dtype=float)
-        par = np.ascontiguousarray(par, dtype=float)
-        f = np.empty(self.ndim)
-        dfdu = np.zeros(self.ndim * self.ndim)   # column-major, as AUTO passes it
-        dfdp = np.zeros(self.ndim * self.npar)
-        self._func(self.ndim, u.ctypes.data_as(self._dbl), None, par.ctypes.data_as(self._dbl), ijac,
-                   f.ctypes.data_as(self._dbl), dfdu.ctypes.data_as(self._dbl), dfdp.ctypes.data_as(self._dbl))
-        return f, dfdu.reshape(self.ndim, self.ndim).T

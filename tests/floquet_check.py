@@ -5,7 +5,7 @@ from scipy.integrate import solve_ivp
 
 from flexmech_auto.fortfiles import read_fort8, read_fort9
 from flexmech_auto.pipeline import CSRC, CSRC_SOURCES, prepare_model
-from flexmech_auto.runner import NativeFunc, build_shared_library
+from flexmech_auto.native import NativeFunc, build_shared_library
 
 
 def monodromy(func, par, state0, u0, n_indep):

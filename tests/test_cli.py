@@ -54,3 +54,9 @@ def test_slider_crank_curve_command_writes_csv_json_png_and_raw_files(auto_insta
     for name in ("curve.csv", "curve.png", "raw/b.sweep", "raw/s.sweep", "raw/d.sweep"):
         assert (out / name).stat().st_size > 0
     assert "LP  V = 0.8034" in capsys.readouterr().out
+
+
+def test_crank_length_grid_never_passes_its_upper_end():
+    from flexmech_auto.cli import _parse_range
+    assert _parse_range("0.01:0.27:0.1") == [0.01, 0.11, 0.21]
+    assert _parse_range("0.01:0.05") == [0.01, 0.02, 0.03, 0.04, 0.05]

@@ -15,6 +15,7 @@ ALLOWED = {
     "eom": {"mechanisms"},
     "codegen": {"eom", "mechanisms"},
     "runner": set(),
+    "native": {"runner"},
     "fortfiles": set(),
     "analysis": {"fortfiles", "reference"},
     "physical": set(),
@@ -43,6 +44,8 @@ def _imported_layers(path: Path) -> set[str]:
                 mod = node.module or ""
                 if mod.startswith("flexmech_auto."):
                     found.add(mod.split(".")[1])
+                elif mod == "flexmech_auto":
+                    found.add("__init__")
                 continue
             # relative import: resolve against this module's package
             base = list(layer_parts[:-1])[: len(layer_parts) - node.level]
@@ -68,4 +71,37 @@ def test_package_imports_go_one_way():
         bad = _imported_layers(path) - ALLOWED[layer] - {layer}
         if bad:
             problems.append(f"{path.relative_to(PACKAGE)} imports {sorted(bad)}")
+    assert not problems, "\n".join(problems)
+
+
+# Third-party packages each layer may import (STYLE.md section 1): the runner stdlib only,
+# the readers numpy only, the symbolic layers sympy only.
+THIRD_PARTY = {
+    "runner": set(),
+    "fortfiles": {"numpy"},
+    "mechanisms": {"sympy"},
+    "eom": {"sympy"},
+    "physical": {"numpy"},
+}
+STDLIB = frozenset(__import__("sys").stdlib_module_names)
+
+
+def _third_party(path: Path) -> set[str]:
+    names = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            names |= {a.name.split(".")[0] for a in node.names}
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            names.add(node.module.split(".")[0])
+    return {n for n in names if n not in STDLIB and n != "flexmech_auto"}
+
+
+def test_layers_import_only_their_third_party_packages():
+    problems = []
+    for path in sorted(PACKAGE.rglob("*.py")):
+        layer = _layer(path)
+        if layer in THIRD_PARTY:
+            extra = _third_party(path) - THIRD_PARTY[layer]
+            if extra:
+                problems.append(f"{path.relative_to(PACKAGE)} imports {sorted(extra)}")
     assert not problems, "\n".join(problems)

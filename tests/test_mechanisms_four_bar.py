@@ -403,7 +403,7 @@ def test_four_bar_compiled_func_equals_numpy_partitioning(auto_install, tmp_path
     # FUNC (Newton from the rigid guess, eq. 14 by Gaussian elimination) against scipy's
     # fsolve from the same guess and numpy.linalg.solve, at 20 random states of the
     # Fig. 8 / 10 geometries; and f = 0 at the R1 = 0 rest state (the exact orbit).
-    from flexmech_auto.runner import NativeFunc, build_shared_library
+    from flexmech_auto.native import NativeFunc, build_shared_library
 
     mech = built()
     eom = derive_eom(mech)

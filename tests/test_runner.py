@@ -121,5 +121,6 @@ def test_auto_is_stopped_at_its_first_nan_point_and_keeps_what_came_before(auto_
     (branch,) = read_fort7(result.b)
     omega = branch.column("OMEGA")
     assert np.all(np.isfinite(branch.data)) and 1.0 < omega.max() <= 1.1 + 0.05
-    from flexmech_auto.fortfiles import read_fort9
+    from flexmech_auto.fortfiles import read_fort8, read_fort9
     assert len(read_fort9(result.d)) > 0
+    read_fort8(result.s, allow_empty=True)     # whole records only

@@ -89,3 +89,13 @@ def test_slider_crank_every_event_is_confirmed_by_its_multipliers(curves):
     for curve in curves.values():
         for e in curve.events:
             assert e.check_distance < 1e-2, (curve.parameters["R1"], e.type, e.V, e.critical_multiplier)
+
+
+def test_slider_crank_r1_008_jump_is_the_fold_after_a_narrow_low_amplitude_pair(curves):
+    # flexmech_auto.reference compares the paper's R1 = 0.08 jump (0.7322) with the third
+    # fold along the curve: that reading assumes exactly two folds come first, a narrow
+    # pair at small amplitude the text does not mention.  Check the assumption itself.
+    folds = curves[0.08].events_of("LP")
+    assert len(folds) >= 3
+    assert all(e.amplitude < 0.06 for e in folds[:2]) and abs(folds[0].V - folds[1].V) < 0.01
+    assert folds[2].amplitude > 0.06

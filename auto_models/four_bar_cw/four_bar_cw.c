@@ -4,7 +4,7 @@
  * GENERATED FILE -- DO NOT EDIT.
  *   generator    : flexmech_auto 0.1.0, flexmech_auto/codegen/auto_c.py
  *   model        : flexmech_auto.mechanisms.four_bar:four_bar(n_modes=1, direction=-1, branch='open')
- *   content hash : sha256:6b0450ec65b580e0050e7bc5882ce117cab0c7184f2427364b50eedd9f158dce  (of everything below this header)
+ *   content hash : sha256:254a512761accb247f0d4b6c84abc9d0dca8ebfc3d38a8d6438de4ed4bb23515  (of everything below this header)
  *   regenerate   : python -m flexmech_auto generate four_bar_cw
  * ========================================================================== */
 /*
@@ -27,8 +27,8 @@
  * u, made autonomous by the oscillator of AUTO demo `frc`,
  *     xs' = xs + yc - xs (xs^2 + yc^2),   yc' = -xs + yc - yc (xs^2 + yc^2),
  * whose attracting circle is xs = sin u, yc = cos u; the period PAR(11) is 2 pi.
- * Storage: the matrices below are row-major (fm_support.h); AUTO's dfdu would be
- * column-major, but this model uses JAC=0 (AUTO differentiates FUNC numerically).
+ * Storage: the matrices below are row-major (fm_support.h); AUTO's dfdu is column-major
+ * (ARRAY2D).  JAC=-1: FUNC gives dfdu analytically, AUTO differences in the parameters.
  */
 #include <math.h>
 #include <stdio.h>
@@ -256,13 +256,16 @@ static void system_derivative(const Configuration *c, const double *tq, double t
  * NaN points); a residual of FM_FAILED_RESIDUAL makes its Newton iteration fail to
  * converge, so AUTO halves the step from the last good orbit, as for any hard step. */
 #define FM_FAILED_RESIDUAL 1e20
-static int fail(const char *what, int status, double crank_angle, const double *q_indep, doublereal *f)
+static int fail(const char *what, int status, double crank_angle, const double *q_indep, doublereal *f,
+                integer ndim, integer ijac, doublereal *dfdu)
 {
     char detail[160];
     snprintf(detail, sizeof detail, "%s at crank angle u = %.6g, %s = %.6g",
              fm_status_name(status), crank_angle, "gamma", q_indep[0]);
     fm_report_failure(what, detail);
     for (int i = 0; i < NDIM_MODEL; ++i) f[i] = FM_FAILED_RESIDUAL;
+    if (ijac != 0)            /* AUTO reads dfdu whenever it asked for it: leave no garbage */
+        for (int k = 0; k < ndim * ndim; ++k) dfdu[k] = 0.0;
     return 1;
 }
 
@@ -307,7 +310,7 @@ int func(integer ndim, const doublereal *u, const integer *icp,
     int status = fm_newton_constraints(N_CON, x, loop_closure, &ctx, work, ipiv_J, NULL);
     if (status != FM_OK)
         return fail("loop-closure Newton-Raphson failed (the mechanism cannot assemble)",
-                    status, crank_angle, q, f);
+                    status, crank_angle, q, f, ndim, ijac, dfdu);
     for (int j = 0; j < N_CON; ++j) q[N_INDEP + j] = x[j];
     const double phi2 = q[Q_PHI2];
     const double phi3 = q[Q_PHI3];
@@ -340,7 +343,7 @@ int func(integer ndim, const doublereal *u, const integer *icp,
     }
     status = fm_gauss_solve(N_CON, J, v, ipiv_J);   /* J keeps its LU factors for dfdu */
     if (status != FM_OK)
-        return fail("dependent velocities: Phi_q singular (dead point)", status, crank_angle, q, f);
+        return fail("dependent velocities: Phi_q singular (dead point)", status, crank_angle, q, f, ndim, ijac, dfdu);
     for (int j = 0; j < N_CON; ++j) qd[N_INDEP + j] = v[j];
     const double phi2_d = qd[Q_PHI2];
     const double phi3_d = qd[Q_PHI3];
@@ -380,7 +383,7 @@ int func(integer ndim, const doublereal *u, const integer *icp,
         }
     status = fm_gauss_solve(N_AUG, A, b, ipiv_A);   /* A keeps its LU factors, b = z = (q'', Lambda) */
     if (status != FM_OK)
-        return fail("eq. 14 matrix singular", status, crank_angle, q, f);
+        return fail("eq. 14 matrix singular", status, crank_angle, q, f, ndim, ijac, dfdu);
 
     /* ---- step 3: the independent derivatives back to AUTO ---- */
     f[U_GAMMA] = gamma_d;

@@ -116,11 +116,12 @@ def unstable_zones(curve: ResonanceCurve) -> list[Zone]:
         j = i
         while j + 1 < n and not curve.stable[j + 1] and curve.piece[j + 1] == curve.piece[i]:
             j += 1
-        start_types = events_at.get(i - 1, []) + events_at.get(i, [])
-        end_types = events_at.get(j, []) + events_at.get(j + 1, [])
-        types = set(start_types) | set(end_types)
+        # the stretch with its stable neighbours, never reaching into another piece
+        a = i - 1 if i > 0 and curve.piece[i - 1] == curve.piece[i] else i
+        b = j + 1 if j + 1 < n and curve.piece[j + 1] == curve.piece[j] else j
+        types = set(events_at.get(a, []) + events_at.get(i, []) + events_at.get(j, []) + events_at.get(b, []))
         kind = "jump" if types == {"LP"} else "period doubling" if types == {"PD"} else "mixed"
-        lo, hi = float(np.min(curve.V[max(i - 1, 0):j + 2])), float(np.max(curve.V[max(i - 1, 0):j + 2]))
+        lo, hi = float(np.min(curve.V[a:b + 1])), float(np.max(curve.V[a:b + 1]))
         zones.append(Zone(R1, lo, hi, kind))
         i = j + 1
     return zones

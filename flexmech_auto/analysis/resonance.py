@@ -48,6 +48,9 @@ class Event:
         Which piece of the curve it belongs to (0 when the curve is one piece).
     label : int
         AUTO's LAB of the event in the run `source` (its orbit is in ``s.<source>``).
+    between : bool
+        False: `index` is the event's own point (AUTO located it on the curve's run).
+        True: it was located by a re-run and lies between points `index` and `index` + 1.
     """
 
     type: str
@@ -58,6 +61,7 @@ class Event:
     source: str = "sweep"
     piece: int = 0
     label: int = 0
+    between: bool = False
 
     @property
     def critical_multiplier(self) -> complex | None:
@@ -95,6 +99,7 @@ class Event:
             "source": self.source,
             "piece": self.piece,
             "label": self.label,
+            "between": self.between,
             "critical_multiplier": None if z is None else [z.real, z.imag],
             "check_distance": self.check_distance,
         }
@@ -184,22 +189,28 @@ class ResonanceCurve:
 def join_runs(parts: list[tuple["ResonanceCurve", bool]]) -> "ResonanceCurve":
     """One piece from the runs that continue it, each (curve, reversed): a backward run
     is reversed so that the piece runs in one direction; the seed orbit that both runs
-    start from is kept once."""
+    start from is kept once (an event on the dropped copy moves to the kept one)."""
     V, amp, stable, br, pt, mult, events = [], [], [], [], [], [], []
     for k, (c, rev) in enumerate(parts):
         n = len(c.V)
         order = np.arange(n)[::-1] if rev else np.arange(n)
-        if k > 0 and not rev:
-            order = order[1:]          # the seed point, already there from the reversed run
+        seed_at = None
+        if k > 0 and not rev and len(V) > 0 and n > 0:
+            order = order[1:]          # the seed point, already there (last) from the reversed run
+            seed_at = len(V) - 1
         offset = len(V)
         position = {int(i): offset + j for j, i in enumerate(order)}
+        if seed_at is not None:
+            position[0] = seed_at
         V += c.V[order].tolist(); amp += c.amplitude[order].tolist(); stable += c.stable[order].tolist()
         br += c.branch[order].tolist(); pt += c.point[order].tolist(); mult += [c.multipliers[i] for i in order]
-        for e in c.events:
-            if e.index in position:
-                # an event between points i and i+1 of a reversed run sits between j-1 and j
-                idx = position[e.index] - (1 if rev and position[e.index] > offset else 0)
-                events.append(Event(e.type, e.V, e.amplitude, e.multipliers, idx, e.source, e.piece, e.label))
+        ordered_events = reversed(c.events) if rev else c.events    # along the piece's direction
+        for e in ordered_events:
+            idx = position[e.index]
+            if rev and e.between:
+                # between points i and i+1 of the run = between j-1 and j of the reversed piece
+                idx = position[e.index + 1] if e.index + 1 in position else max(idx - 1, offset)
+            events.append(Event(e.type, e.V, e.amplitude, e.multipliers, idx, e.source, e.piece, e.label, e.between))
     first = parts[0][0]
     return ResonanceCurve(first.model, first.parameters, np.array(V, float), np.array(amp, float),
                           np.array(stable, bool), np.array(br, int), np.array(pt, int), mult,
@@ -216,7 +227,8 @@ def combine_pieces(pieces: list["ResonanceCurve"], raw: dict | None = None) -> "
     cat = lambda name: np.concatenate([getattr(p, name) for p in pieces])
     events, offset = [], 0
     for k, p in enumerate(pieces):
-        events += [Event(e.type, e.V, e.amplitude, e.multipliers, e.index + offset, e.source, k, e.label) for e in p.events]
+        events += [Event(e.type, e.V, e.amplitude, e.multipliers, e.index + offset, e.source, k, e.label, e.between)
+                   for e in p.events]
         offset += len(p.V)
     first = pieces[0]
     return ResonanceCurve(first.model, first.parameters, cat("V"), cat("amplitude"), cat("stable"), cat("branch"),
@@ -318,13 +330,15 @@ def write_curve_csv(curve: ResonanceCurve, path: Path) -> None:
 
 def amplitudes_at(curve: ResonanceCurve, V: float, stable_only: bool = True) -> np.ndarray:
     """Every amplitude the curve takes at speed V (linear between points; all pieces),
-    of stable orbits only by default, sorted."""
+    of stable orbits only by default, sorted.  A point exactly at V counts once."""
     out = []
-    for i in range(len(curve.V) - 1):
-        if curve.piece[i] != curve.piece[i + 1]:
+    for i in range(len(curve.V)):
+        if curve.V[i] == V and (curve.stable[i] or not stable_only):
+            out.append(curve.amplitude[i])
+        if i + 1 == len(curve.V) or curve.piece[i] != curve.piece[i + 1]:
             continue
         v0, v1 = curve.V[i], curve.V[i + 1]
-        if min(v0, v1) <= V < max(v0, v1):   # half open: a point exactly at V counts once
+        if (v0 - V) * (v1 - V) < 0:
             if stable_only and not (curve.stable[i] and curve.stable[i + 1]):
                 continue
             t = (V - v0) / (v1 - v0)

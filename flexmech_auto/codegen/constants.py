@@ -111,7 +111,7 @@ def render_constants(c: AutoConstants) -> str:
 
 # Steps and step sizes of the two stages of a resonance curve.  DSMAX bounds the step in
 # AUTO's pseudo-arclength; 0.01 resolves the sharp folds of the slider-crank curves, and
-# every event is re-located afterwards with smaller steps (analysis/events.py).
+# every stability change without an event is re-located with smaller steps (pipeline.py).
 HOMOTOPY_STEPS = dict(NMX=400, NPR=1000, DS=0.01, DSMIN=1e-5, DSMAX=0.02)
 SWEEP_STEPS = dict(NMX=3000, NPR=20, DS=0.01, DSMIN=1e-5, DSMAX=0.01)
 

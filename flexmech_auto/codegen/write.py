@@ -86,7 +86,7 @@ def render_model_files(name: str) -> dict[str, str]:
 
 
 def _write_atomic(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + ".tmp")
+    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")   # per process: writers never share it
     tmp.write_text(text)
     os.replace(tmp, path)
 

@@ -14,7 +14,7 @@ from flexmech_auto.codegen.auto_c import layout_of
 from flexmech_auto.codegen.catalog import CATALOG, catalog_entry
 from flexmech_auto.codegen.write import render_model_files
 from flexmech_auto.eom import derive_eom
-from flexmech_auto.runner import NativeFunc, build_shared_library
+from flexmech_auto.native import NativeFunc, build_shared_library
 
 ROOT = Path(__file__).resolve().parents[2]
 CSRC = ROOT / "csrc"

@@ -96,6 +96,10 @@ def reference(demo_runs, auto_install_for_demos, tmp_path_factory):
     """What AUTO's parsers read from every demo output file and constants file."""
     if not REF_PYTHON.is_file():
         pytest.skip(f"no reference venv at {REF_PYTHON}: run `make ref-venv` (python3 venv with numpy==1.23.5)")
+    probe = subprocess.run([str(REF_PYTHON), "-c", "import numpy; assert numpy.__version__.startswith('1.23')"],
+                           capture_output=True)
+    if probe.returncode != 0:   # make ref-venv warns when numpy 1.23 has no wheel for this Python
+        pytest.skip(f"the reference venv {REF_PYTHON} has no numpy 1.23 (AUTO 0.9.3's parsers need it)")
     python_dir = auto_install_for_demos.python_dir
     if not (python_dir / "auto" / "parseS.py").is_file():
         pytest.skip(f"AUTO's python parsers are missing in {python_dir}")

@@ -1,0 +1,33 @@
+"""Boundary bookkeeping on synthetic curves and loci (no AUTO)."""
+import numpy as np
+
+from flexmech_auto.analysis.boundaries import BoundaryPoint, Locus, distance_to_locus, label_events, unstable_zones
+from flexmech_auto.analysis.resonance import Event, ResonanceCurve, combine_pieces
+
+
+def _curve(V, stable, events=()):
+    n = len(V)
+    return ResonanceCurve("toy", {"R1": 0.1}, np.array(V, float), np.ones(n), np.array(stable, bool), np.ones(n, int),
+                          np.arange(1, n + 1), [np.zeros(0, complex)] * n, list(events), {})
+
+
+def _event(kind, V, index):
+    return Event(kind, V, 0.0, np.zeros(0, complex), index)
+
+
+def test_label_events_numbers_folds_and_flips_along_the_curve_like_the_paper():
+    curve = _curve([0.1, 0.2, 0.3, 0.4], [1, 1, 1, 1], [_event("LP", 0.2, 1), _event("TR", 0.25, 1), _event("PD", 0.3, 2)])
+    assert [p.label for p in label_events(curve)] == ["J1", "P2"]
+
+
+def test_unstable_zones_stay_inside_their_piece():
+    # piece 0 stable then unstable to its end; piece 1 starts far away, stable
+    curve = combine_pieces([_curve([0.1, 0.2, 0.3], [1, 0, 0], [_event("PD", 0.15, 0)]), _curve([0.9, 1.0], [1, 1])])
+    (zone,) = unstable_zones(curve)
+    assert (zone.V_low, zone.V_high) == (0.1, 0.3) and zone.kind == "period doubling"
+
+
+def test_distance_to_locus_is_relative_and_zero_on_the_polyline():
+    locus = Locus(1, "LP", np.array([0.1, 0.2]), np.array([0.5, 0.6]), np.zeros(2), None)
+    assert distance_to_locus(BoundaryPoint(0.15, 0.55, "LP", "J1", 0.0), locus) < 1e-12
+    assert abs(distance_to_locus(BoundaryPoint(0.2, 0.66, "LP", "J1", 0.0), locus) - 0.06 / 0.66) < 1e-9
