@@ -43,79 +43,47 @@ simplified kinetic energy of the slider-crank; rigid follower R3 = a3/L, a slend
 of mass M = m3/(mbar L) pivoted at (R4, 0); open assembly (B above the ground line)."""
 
 
+# Every model starts from its exact trivial orbit at R1 = 0 (STPNT), at V = 0.1, and a
+# homotopy in R1 carries it to the requested crank length; curves are swept in V.
+_START = {"R1": 0.0, "V": 0.1}
+_HOMOTOPY_NOTE = "\n * a homotopy in R1 carries it to the requested crank length."
+
+
+def _entry(name: str, build: Callable, kwargs: dict, start_note: str, description: str) -> CatalogEntry:
+    call = ", ".join(f"{k}={v!r}" for k, v in kwargs.items())
+    origin = f"{build.__module__}:{build.__name__}({call})"
+    spec = ModelSpec(name=name, origin=origin, start=dict(_START), start_note=start_note + _HOMOTOPY_NOTE,
+                     description=description)
+    return CatalogEntry(build=build, kwargs=kwargs, spec=spec, homotopy="R1", continuation="V")
+
+
 def _entries() -> dict[str, CatalogEntry]:
     entries = {
-        "slider_crank": CatalogEntry(
-            build=slider_crank,
-            kwargs={"n_modes": 1},
-            spec=ModelSpec(
-                name="slider_crank",
-                origin="flexmech_auto.mechanisms.slider_crank:slider_crank(n_modes=1)",
-                start={"R1": 0.0, "V": 0.1},
-                start_note="gamma = 0 is an exact periodic orbit at R1 = 0 (the crank does not move the rod);\n"
-                " * a homotopy in R1 carries it to the requested crank length.",
-                description=_SLIDER_CRANK_DESCRIPTION,
-            ),
-            homotopy="R1",
-            continuation="V",
-        ),
-        "slider_crank_2mode": CatalogEntry(
-            build=slider_crank,
-            kwargs={"n_modes": 2},
-            spec=ModelSpec(
-                name="slider_crank_2mode",
-                origin="flexmech_auto.mechanisms.slider_crank:slider_crank(n_modes=2)",
-                start={"R1": 0.0, "V": 0.1},
-                start_note="gamma1 = gamma2 = 0 is an exact periodic orbit at R1 = 0;\n"
-                " * a homotopy in R1 carries it to the requested crank length.",
-                description=_SLIDER_CRANK_DESCRIPTION.replace(
-                    "one bending mode\ngamma = q1/L (eq. 22)",
-                    "two bending modes\ngamma1, gamma2 (eq. 22 extended to sin(2 pi x/L))",
-                ),
-            ),
-            homotopy="R1",
-            continuation="V",
-        ),
-        "four_bar": CatalogEntry(
-            build=four_bar,
-            kwargs={"n_modes": 1},
-            spec=ModelSpec(
-                name="four_bar",
-                origin="flexmech_auto.mechanisms.four_bar:four_bar(n_modes=1, direction=1, branch='open')",
-                start={"R1": 0.0, "V": 0.1},
-                start_note="gamma = 0 with the linkage at rest is an exact periodic orbit at R1 = 0;\n"
-                " * a homotopy in R1 carries it to the requested crank length.",
-                description=_FOUR_BAR_DESCRIPTION,
-            ),
-            homotopy="R1",
-            continuation="V",
-        ),
+        "slider_crank": _entry(
+            "slider_crank", slider_crank, {"n_modes": 1},
+            "gamma = 0 is an exact periodic orbit at R1 = 0 (the crank does not move the rod);",
+            _SLIDER_CRANK_DESCRIPTION),
+        "slider_crank_2mode": _entry(
+            "slider_crank_2mode", slider_crank, {"n_modes": 2},
+            "gamma1 = gamma2 = 0 is an exact periodic orbit at R1 = 0;",
+            _SLIDER_CRANK_DESCRIPTION.replace("one bending mode\ngamma = q1/L (eq. 22)",
+                                              "two bending modes\ngamma1, gamma2 (eq. 22 extended to sin(2 pi x/L))")),
     }
-    # The four-bar's other conventions (issue 6: the direction of rotation and the
+    # The four-bar and its other conventions (issue 6: the direction of rotation and the
     # assembly branch move the speeds at the 1e-3 level): clockwise crank, crossed branch.
-    base = entries["four_bar"]
     variants = (
+        ("", {}, ("", "")),
         ("_cw", {"direction": -1},
          ("counter-clockwise, crank angle u from the ground\nline", "clockwise, crank angle -u from the ground\nline")),
         ("_crossed", {"branch": "crossed"},
          ("open assembly (B above the ground line)", "crossed assembly (B below the ground line)")),
     )
-    for suffix, kwargs, (old_words, new_words) in variants:
-        call = {"n_modes": 1, "direction": 1, "branch": "open", **kwargs}
-        entries["four_bar" + suffix] = CatalogEntry(
-            build=four_bar,
-            kwargs=call,
-            spec=ModelSpec(
-                name="four_bar" + suffix,
-                origin=f"flexmech_auto.mechanisms.four_bar:four_bar(n_modes=1, direction={call['direction']}, "
-                       f"branch={call['branch']!r})",
-                start=base.spec.start,
-                start_note=base.spec.start_note,
-                description=base.spec.description.replace(old_words, new_words),
-            ),
-            homotopy="R1",
-            continuation="V",
-        )
+    for suffix, change, (old_words, new_words) in variants:
+        kwargs = {"n_modes": 1, "direction": 1, "branch": "open", **change}
+        description = _FOUR_BAR_DESCRIPTION.replace(old_words, new_words) if old_words else _FOUR_BAR_DESCRIPTION
+        entries["four_bar" + suffix] = _entry(
+            "four_bar" + suffix, four_bar, kwargs,
+            "gamma = 0 with the linkage at rest is an exact periodic orbit at R1 = 0;", description)
     return entries
 
 
