@@ -3,7 +3,6 @@ mu1 = 0.085): sweep events and AUTO loci agree, the loci pass through the paper'
 numbers, and sweeps resume and survive a failed case."""
 import time
 
-import numpy as np
 import pytest
 
 from flexmech_auto import pipeline

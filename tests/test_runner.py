@@ -3,7 +3,6 @@
 Smoke model (tests/models/forced_oscillator.c): x'' + 2 zeta x' + x = A cos(Omega t),
 made autonomous with AUTO demo frc's appended oscillator and continued in Omega.
 """
-import os
 import shutil
 from pathlib import Path
 
