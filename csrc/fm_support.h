@@ -162,4 +162,24 @@ void fm_report_failure(const char *what, const char *detail);
  * "FM_UNKNOWN_STATUS"; a static string, never NULL. */
 const char *fm_status_name(int status);
 
+
+/* ---- fm_partition.c: the size-only steps of the partitioning (section 3) ----
+ * q = (q_indep, q_dep); Phi_q is m x n_q, row-major; J (m x m) and A
+ * ((n_q+m) square) receive LU factors, kept for fm_partition_tangent. */
+typedef struct {
+    int n_q, n_indep, m;          /* coordinates, independent ones, constraints  */
+    const double *Phi_q;          /* dPhi/dq, m x n_q                             */
+    const double *Phi_u;          /* dPhi/du (crank angle), m                     */
+    double *J;  int *ipiv_J;      /* Phi_q[:, dep] -> its LU factors              */
+    double *A;  int *ipiv_A;      /* eq. 14's matrix -> its LU factors (caller)   */
+} FmPartition;
+/* Directional derivatives supplied by the generated model (cfg is its own). */
+typedef void (*fm_dpsi_fn)(const void *cfg, const double *tq, double tu, double *dpsi);
+typedef void (*fm_dsys_fn)(const void *cfg, const double *tq, double tu, const double *tqd,
+                           double *dA, double *db);
+int fm_dependent_velocities(const FmPartition *p, double *qd);
+void fm_augment_constraints(const FmPartition *p, double *A);
+void fm_partition_tangent(const FmPartition *p, const double *z, fm_dpsi_fn dpsi, fm_dsys_fn dsys,
+                          const void *cfg, double *tq, double *tqd, double tu, double *dz, double *work);
+
 #endif /* FM_SUPPORT_H */

@@ -14,7 +14,7 @@ from typing import Sequence
 
 import numpy as np
 
-from .runner import AutoInstall, _build_key, _run_tool
+from .runner import AutoInstall, _build_key, _publish, _run_tool
 
 # getp() lives in AUTO's Fortran library; a FUNC loaded outside AUTO (tests, benchmarks)
 # never calls PVLS, so a stub that returns NaN is enough to link.
@@ -54,13 +54,7 @@ def build_shared_library(
     cmd = [cc, "-O2", "-std=gnu99", "-shared", "-fPIC", *[f"-I{d}" for d in includes],
            *map(str, sources), str(stub), "-lm", "-o", str(tmp / lib.name)]
     _run_tool(cmd, tmp, f"building a shared library of {source.name}")
-    try:
-        tmp.rename(cache)
-    except OSError:
-        shutil.rmtree(tmp, ignore_errors=True)
-        if not lib.is_file():
-            raise
-    return lib
+    return _publish(tmp, cache, lib)
 
 
 class NativeFunc:

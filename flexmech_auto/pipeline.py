@@ -33,7 +33,7 @@ from .fortfiles import ParseError, read_fort7, read_fort8, read_fort9
 from .runner import AutoError, AutoInstall, build_executable, run_auto
 
 CSRC = Path(__file__).resolve().parent.parent / "csrc"
-CSRC_SOURCES = ("fm_linalg.c", "fm_newton.c")
+CSRC_SOURCES = ("fm_linalg.c", "fm_newton.c", "fm_partition.c")
 # Re-location of a stepped-over stability change: restart from the last labelled orbit
 # before it with DSMAX divided by this factor, at most REFINE_ROUNDS times.
 REFINE_FACTOR = 5.0

@@ -259,14 +259,19 @@ def build_executable(
         link.append("-lauto_c")
     link += ["-lm", "-o", str(tmp / exe.name)]
     _run_tool(link, tmp, f"linking {source.stem} against AUTO in {install.root}")
-    # Publish atomically: a concurrent builder of the same key leaves an identical result.
+    return _publish(tmp, cache, exe)
+
+
+def _publish(tmp: Path, cache: Path, product: Path) -> Path:
+    """Rename a finished build directory into the cache, atomically; a concurrent builder
+    of the same key leaves an identical result, which is then used."""
     try:
         tmp.rename(cache)
     except OSError:
         shutil.rmtree(tmp, ignore_errors=True)
-        if not exe.is_file():
+        if not product.is_file():
             raise
-    return exe
+    return product
 
 
 @dataclass(frozen=True)

@@ -404,13 +404,14 @@ def test_four_bar_compiled_func_equals_numpy_partitioning(auto_install, tmp_path
     # fsolve from the same guess and numpy.linalg.solve, at 20 random states of the
     # Fig. 8 / 10 geometries; and f = 0 at the R1 = 0 rest state (the exact orbit).
     from flexmech_auto.native import NativeFunc, build_shared_library
+    from flexmech_auto.pipeline import CSRC_SOURCES
 
     mech = built()
     eom = derive_eom(mech)
     src = tmp_path / "four_bar.c"
     src.write_text(render_c(eom, _spec(mech)))
     lib = build_shared_library(src, tmp_path, install=auto_install,
-                               extra_sources=[CSRC / "fm_linalg.c", CSRC / "fm_newton.c"],
+                               extra_sources=[CSRC / name for name in CSRC_SOURCES],
                                include_dirs=[CSRC])
     layout = layout_of(eom)
     func = NativeFunc(lib, layout.ndim, layout.npar)

@@ -4,7 +4,7 @@
  * GENERATED FILE -- DO NOT EDIT.
  *   generator    : flexmech_auto 0.1.0, flexmech_auto/codegen/auto_c.py
  *   model        : flexmech_auto.mechanisms.slider_crank:slider_crank(n_modes=2)
- *   content hash : sha256:2b284c8030e71806cca88f73ddf22f08598eb1edf43dd89c98be59640e18d8e2  (of everything below this header)
+ *   content hash : sha256:5cd7b294d9f888c23acf9134543d4a7a05d9b8ca81fef82abe72fc052f3872d2  (of everything below this header)
  *   regenerate   : python -m flexmech_auto generate slider_crank_2mode
  * ========================================================================== */
 /*
@@ -33,13 +33,14 @@
 #include <math.h>
 #include <stdio.h>
 #include "auto_f2c.h"
-#include "fm_support.h"   /* csrc/: fm_gauss_solve, fm_newton_constraints */
+#include "fm_support.h"   /* csrc/: fm_gauss_solve, fm_newton_constraints, fm_partition_* */
 
 #ifdef FM_INCLUDE_CSRC
 /* AUTO's own CLUI compiles only this file: slider_crank_2mode.auto defines FM_INCLUDE_CSRC so the
  * support library is compiled into the same object.  flexmech's runner links csrc/. */
 #include "fm_linalg.c"
 #include "fm_newton.c"
+#include "fm_partition.c"
 #endif
 
 #ifndef FM_PI
@@ -136,8 +137,9 @@ typedef struct {
 
 /* dpsi = sum over positions v of (d psi / d v) t_v: the change of the velocity
  * constraint along the tangent (tq, tu) of the positions. */
-static void velocity_constraint_derivative(const Configuration *c, const double *tq, double tu, double *dpsi)
+static void velocity_constraint_derivative(const void *cfg, const double *tq, double tu, double *dpsi)
 {
+    const Configuration *c = (const Configuration *)cfg;
     const double gamma1 = c->q[Q_GAMMA1];
     const double gamma2 = c->q[Q_GAMMA2];
     const double phi = c->q[Q_PHI];
@@ -176,9 +178,10 @@ static void velocity_constraint_derivative(const Configuration *c, const double 
 
 /* dA = (dA/dv) t_v and db = (db/dv) t_v + (db/dv') t_v': eq. 14's matrix and right side
  * along the tangent (tq, tu, tqd); dA must come zeroed. */
-static void system_derivative(const Configuration *c, const double *tq, double tu, const double *tqd,
+static void system_derivative(const void *cfg, const double *tq, double tu, const double *tqd,
                               double *dA, double *db)
 {
+    const Configuration *c = (const Configuration *)cfg;
     const double gamma1 = c->q[Q_GAMMA1];
     const double gamma2 = c->q[Q_GAMMA2];
     const double phi = c->q[Q_PHI];
@@ -358,20 +361,14 @@ int func(integer ndim, const doublereal *u, const integer *icp,
         Phi_u[0] = R1*cos(crank_angle);
         Phi_u[1] = -R1*sin(crank_angle);
     }
-    double J[N_CON * N_CON], v[N_CON];
-    for (int i = 0; i < N_CON; ++i) {
-        v[i] = -Phi_u[i];
-        for (int k = 0; k < N_INDEP; ++k) v[i] -= Phi_q[i * N_Q + k] * qd[k];
-        for (int j = 0; j < N_CON; ++j) J[i * N_CON + j] = Phi_q[i * N_Q + N_INDEP + j];
-    }
-    status = fm_gauss_solve(N_CON, J, v, ipiv_J);   /* J keeps its LU factors for dfdu */
+    double J[N_CON * N_CON], A[N_AUG * N_AUG] = {0.0}, b[N_AUG];
+    const FmPartition part = {N_Q, N_INDEP, N_CON, Phi_q, Phi_u, J, ipiv_J, A, ipiv_A};
+    status = fm_dependent_velocities(&part, qd);   /* J keeps its LU factors for dfdu */
     if (status != FM_OK)
         return fail("dependent velocities: Phi_q singular (dead point)", status, crank_angle, q, f, ndim, ijac, dfdu);
-    for (int j = 0; j < N_CON; ++j) qd[N_INDEP + j] = v[j];
     const double phi_d = qd[Q_PHI];
 
     /* ---- step 2: eq. 14 for q'' and Lambda by Gaussian elimination ---- */
-    double A[N_AUG * N_AUG] = {0.0}, b[N_AUG];
     {
         const double cse_0 = 1.0/(FM_PI);
         const double cse_1 = -1.0/2.0*cse_0;
@@ -412,11 +409,7 @@ int func(integer ndim, const doublereal *u, const integer *icp,
         b[4] = R1*sin(crank_angle) + cse_10*cse_16 - cse_13*cse_21 - cse_13*cse_22 + cse_13 + cse_16*cse_20 + cse_17*cse_18 + cse_17*cse_19;
         b[5] = R1*cos(crank_angle) - cse_10*cse_17 + cse_16*cse_18 + cse_16*cse_19 - cse_17*cse_20 - cse_21*cse_23 - cse_22*cse_23 + cse_23;
     }
-    for (int i = 0; i < N_CON; ++i)
-        for (int j = 0; j < N_Q; ++j) {
-            A[(N_Q + i) * N_AUG + j] = Phi_q[i * N_Q + j];     /* Phi_q q'' = g          */
-            A[j * N_AUG + N_Q + i] = -Phi_q[i * N_Q + j];      /* M q'' - Phi_q^T Lambda */
-        }
+    fm_augment_constraints(&part, A);               /* the Phi_q blocks of eq. 14 */
     status = fm_gauss_solve(N_AUG, A, b, ipiv_A);   /* A keeps its LU factors, b = z = (q'', Lambda) */
     if (status != FM_OK)
         return fail("eq. 14 matrix singular", status, crank_angle, q, f, ndim, ijac, dfdu);
@@ -434,12 +427,9 @@ int func(integer ndim, const doublereal *u, const integer *icp,
         return 0;
 
     /* ---- dfdu (column-major: ARRAY2D(dfdu, i, j) = df_i/du_j, as AUTO's fhn.c) ----
-     * Total derivatives through the partition, for each w in (q_indep, q_indep', u):
-     *   dq_dep/dw  = -J^-1 (Phi_q,indep dq_indep/dw + Phi_u du/dw),
-     *   dq_dep'/dw = -J^-1 (dpsi/dw + Phi_q,indep dq_indep'/dw),   psi = Phi_q q' + Phi_u = 0,
-     *   dz/dw      =  A^-1 (db/dw - (dA/dw) z),                    z = (q'', Lambda),
-     * reusing the LU factors of J (step 1b) and A (step 2); the crank angle enters
-     * through u = atan2(xs, yc). */
+     * Total derivatives through the partition for each w in (q_indep, q_indep', u),
+     * by fm_partition_tangent with the LU factors of steps 1b and 2; the crank angle
+     * enters through u = atan2(xs, yc). */
     integer dfdu_dim1 = ndim;
     for (int j = 0; j < NDIM_MODEL; ++j)
         for (int i = 0; i < NDIM_MODEL; ++i)
@@ -452,29 +442,14 @@ int func(integer ndim, const doublereal *u, const integer *icp,
     cfg.M = M;
     cfg.mu1 = mu1;
     cfg.F = F;
+    double tangent_work[N_CON + N_AUG * N_AUG];
     for (int w = 0; w < 2 * N_INDEP + 1; ++w) {
-        double tq[N_Q] = {0.0}, tqd[N_Q] = {0.0}, tu = 0.0, r[N_CON];
+        double tq[N_Q] = {0.0}, tqd[N_Q] = {0.0}, tu = 0.0, dz[N_AUG];
         if (w < N_INDEP) tq[w] = 1.0;
         else if (w < 2 * N_INDEP) tqd[w - N_INDEP] = 1.0;
         else tu = 1.0;
-        for (int i = 0; i < N_CON; ++i) {
-            r[i] = -Phi_u[i] * tu;
-            for (int k = 0; k < N_INDEP; ++k) r[i] -= Phi_q[i * N_Q + k] * tq[k];
-        }
-        fm_lu_solve(N_CON, J, ipiv_J, r);
-        for (int j = 0; j < N_CON; ++j) tq[N_INDEP + j] = r[j];
-        velocity_constraint_derivative(&cfg, tq, tu, r);
-        for (int i = 0; i < N_CON; ++i) {
-            r[i] = -r[i];
-            for (int k = 0; k < N_INDEP; ++k) r[i] -= Phi_q[i * N_Q + k] * tqd[k];
-        }
-        fm_lu_solve(N_CON, J, ipiv_J, r);
-        for (int j = 0; j < N_CON; ++j) tqd[N_INDEP + j] = r[j];
-        double dA[N_AUG * N_AUG] = {0.0}, dz[N_AUG];
-        system_derivative(&cfg, tq, tu, tqd, dA, dz);
-        for (int i = 0; i < N_AUG; ++i)
-            for (int j = 0; j < N_AUG; ++j) dz[i] -= dA[i * N_AUG + j] * b[j];
-        fm_lu_solve(N_AUG, A, ipiv_A, dz);
+        fm_partition_tangent(&part, b, velocity_constraint_derivative, system_derivative, &cfg,
+                             tq, tqd, tu, dz, tangent_work);
         for (int k = 0; k < N_INDEP; ++k) {
             const int row = N_INDEP + k;                        /* the row of q_indep[k]'' */
             if (w < 2 * N_INDEP) {

@@ -15,9 +15,9 @@ from flexmech_auto.codegen.catalog import CATALOG, catalog_entry
 from flexmech_auto.codegen.write import render_model_files
 from flexmech_auto.eom import derive_eom
 from flexmech_auto.native import NativeFunc, build_shared_library
+from flexmech_auto.pipeline import CSRC, CSRC_SOURCES
 
 ROOT = Path(__file__).resolve().parents[2]
-CSRC = ROOT / "csrc"
 
 
 @pytest.mark.parametrize("name", sorted(CATALOG))
@@ -59,6 +59,13 @@ def _random_parameters(eom, rng):
     if "R3" in values:   # keep the four-bar a crank-rocker: the crank the shortest link
         values["R1"] = min(values["R1"], 0.15)
     return values
+
+
+def _compiled_func(name, layout, auto_install, tmp_path):
+    """The committed auto_models/NAME/NAME.c's FUNC, compiled with csrc/ and loaded."""
+    lib = build_shared_library(ROOT / "auto_models" / name / f"{name}.c", tmp_path, install=auto_install,
+                               extra_sources=[CSRC / s for s in CSRC_SOURCES], include_dirs=[CSRC])
+    return NativeFunc(lib, layout.ndim, layout.npar)
 
 
 class PartitionedReference:
@@ -111,9 +118,7 @@ def test_generated_func_equals_independent_numpy_partitioning(name, auto_install
     entry = catalog_entry(name)
     eom = derive_eom(entry.build(**entry.kwargs))
     layout = layout_of(eom)
-    lib = build_shared_library(ROOT / "auto_models" / name / f"{name}.c", tmp_path, install=auto_install,
-                               extra_sources=[CSRC / "fm_linalg.c", CSRC / "fm_newton.c"], include_dirs=[CSRC])
-    func = NativeFunc(lib, layout.ndim, layout.npar)
+    func = _compiled_func(name, layout, auto_install, tmp_path)
     ref = PartitionedReference(eom)
     rng = np.random.default_rng(7)
     n_i = len(eom.independent)
@@ -138,9 +143,7 @@ def test_func_reports_a_mechanism_that_cannot_assemble(auto_install, tmp_path):
     # residual FM_FAILED_RESIDUAL (AUTO's Newton then fails and halves the step), never
     # with numbers that look like a solution, and never with NaN.
     layout = layout_of(derive_eom(catalog_entry("slider_crank").build(n_modes=1)))
-    lib = build_shared_library(ROOT / "auto_models" / "slider_crank" / "slider_crank.c", tmp_path, install=auto_install,
-                               extra_sources=[CSRC / "fm_linalg.c", CSRC / "fm_newton.c"], include_dirs=[CSRC])
-    func = NativeFunc(lib, layout.ndim, layout.npar)
+    func = _compiled_func("slider_crank", layout, auto_install, tmp_path)
     par = np.zeros(layout.npar)
     par[layout.parameter_slot("R1")], par[layout.parameter_slot("V")], par[layout.parameter_slot("M")] = 1.5, 0.5, 2.0
     f = func(np.array([0.0, 0.0, 1.0, 0.0]), par)
@@ -155,9 +158,7 @@ def test_generated_analytic_dfdu_matches_central_differences(name, auto_install,
     entry = catalog_entry(name)
     eom = derive_eom(entry.build(**entry.kwargs))
     layout = layout_of(eom)
-    lib = build_shared_library(ROOT / "auto_models" / name / f"{name}.c", tmp_path, install=auto_install,
-                               extra_sources=[CSRC / "fm_linalg.c", CSRC / "fm_newton.c"], include_dirs=[CSRC])
-    func = NativeFunc(lib, layout.ndim, layout.npar)
+    func = _compiled_func(name, layout, auto_install, tmp_path)
     rng = np.random.default_rng(11)
     n_i = (layout.ndim - 2) // 2
     for _ in range(20):
