@@ -23,21 +23,22 @@ from typing import Callable
 
 import numpy as np
 
-from .analysis.resonance import (Event, ResonanceCurve, combine_pieces, join_runs, resonance_curve, unlocated_changes,
-                                 write_curve_csv)
+from .analysis.events import FOLD_V_TOL, MERGE_TOL, account_run
+from .analysis.resonance import (Event, RejectedLabel, ResonanceCurve, Unresolved, chain_runs, combine_pieces,
+                                 join_runs, slice_run, write_curve_csv)
+from .analysis.stability import COUNT_TOL, LABEL_TOL
+from .atomic import write_atomic as _atomic
+from .atomic import write_text_atomic
 from .codegen.auto_c import layout_of, render_c
 from .codegen.catalog import catalog_entry
 from .codegen.constants import homotopy_constants, render_constants, sweep_constants
 from .eom import derive_eom
 from .fortfiles import ParseError, read_fort7, read_fort8, read_fort9
+from .relocation import EXTRA_STEPS, REFINE_FACTOR, STEP_MARGIN, Ledger, read_run, settle_run, write_constants
 from .runner import AutoError, AutoInstall, build_executable, run_auto
 
 CSRC = Path(__file__).resolve().parent.parent / "csrc"
 CSRC_SOURCES = ("fm_linalg.c", "fm_newton.c", "fm_partition.c")
-# Re-location of a stepped-over stability change: restart from the last labelled orbit
-# before it with DSMAX divided by this factor, at most REFINE_ROUNDS times.
-REFINE_FACTOR = 5.0
-REFINE_ROUNDS = 3
 DEFAULT_AMP_MAX = 0.5
 DEFAULT_SEEDS = 5
 
@@ -89,11 +90,6 @@ def prepare_model(name: str, install: AutoInstall | None = None, cache_dir: Path
     return model
 
 
-def _write_constants(path: Path, constants) -> Path:
-    write_text_atomic(path, render_constants(constants))
-    return path
-
-
 def compute_curve(
     name: str,
     values: dict,
@@ -129,6 +125,7 @@ def compute_curve(
         For a parameter outside its range or an unknown name, before AUTO runs.
     """
     say = progress or (lambda m: None)
+    wall = time.perf_counter()
     entry = catalog_entry(name)
     mechanism = entry.build(**entry.kwargs)
     params = mechanism.validate(dict(values))
@@ -149,7 +146,8 @@ def compute_curve(
     amp_name = layout.amplitude_name
     target = params[entry.homotopy]
     seeds = seed_speeds(V_min, V_max, n_seeds)
-    pieces, runs_of_piece, raw_files, seconds = [], [], {}, 0.0
+    pieces, runs_of_piece, raw_files = [], [], {}
+    ledger = Ledger()
     for k, V_seed in enumerate(seeds):
         tag = "" if k == 0 else str(k)
         # Stage 1: homotopy from STPNT's exact orbit (homotopy parameter 0) at V = V_seed.
@@ -157,8 +155,8 @@ def compute_curve(
         start[cont] = V_seed
         c1 = homotopy_constants(layout, entry.homotopy, target).with_(PAR={**start, entry.homotopy: 0.0})
         say(f"[{name}] seed {k}: homotopy {entry.homotopy} 0 -> {target:g} at {cont} = {V_seed:.4g}")
-        r1 = run_auto(model.executable, _write_constants(raw / f"c.in.homotopy{tag}", c1), raw, f"homotopy{tag}")
-        seconds += r1.seconds
+        r1 = run_auto(model.executable, write_constants(raw / f"c.in.homotopy{tag}", c1), raw, f"homotopy{tag}")
+        ledger.add(r1)
         raw_files[f"b.homotopy{tag}"] = r1.b
         branches = read_fort7(r1.b)
         if r1.stopped or not branches or len(branches[-1].pt) == 0:
@@ -182,28 +180,107 @@ def compute_curve(
             run_name = f"sweep{tag}" + ("-" if sign < 0 else "")
             c2 = sweep_constants(layout, cont, V_min, V_max, amp_max, irs="UZ1")
             c2 = c2.with_(DS=sign * abs(c2.DS))
-            r2 = run_auto(model.executable, _write_constants(raw / f"c.in.{run_name}", c2), raw, run_name, restart=r1.s)
-            seconds += r2.seconds
-            if r2.stopped:
-                say(f"[{name}]   {run_name}: {r2.stopped}; the piece ends at the last good point")
-            raw_files.update({f"b.{run_name}": r2.b, f"s.{run_name}": r2.s, f"d.{run_name}": r2.d})
-            sub = resonance_curve(name, params, read_fort7(r2.b), read_fort9(r2.d), continuation=cont,
-                                  amplitude=amp_name, source=run_name)
-            if refine:
-                sub = _relocate_stepped_over(model, sub, c2, r2, raw, say, seed=r1.s)
+            sub, used = _sweep(model, params, c2, run_name, r1.s, raw, say, ledger, refine)
+            for r in used:
+                raw_files.update({f"b.{r}": raw / f"b.{r}", f"s.{r}": raw / f"s.{r}", f"d.{r}": raw / f"d.{r}"})
             parts.append((sub, sign < 0))
-            names.append([run_name, sign < 0])
+            names.append([used, sign < 0])
         pieces.append(join_runs(parts))
         runs_of_piece.append(names)
         say(f"[{name}]   piece {len(pieces) - 1}: {len(pieces[-1].V)} points, {len(pieces[-1].events)} events")
     if not pieces:
         raise ValueError(f"no periodic orbit of {name} with {amp_name} <= {amp_max:g} was found at the seed speeds "
                          f"{', '.join(f'{v:.4g}' for v in seeds)}; raise --amp-max or change the range")
+    for r in ledger.names:                      # every AUTO run of the call keeps its raw files
+        raw_files.setdefault(f"b.{r}", raw / f"b.{r}")
     curve = combine_pieces(pieces, raw=raw_files)
-    say(f"[{name}] {len(curve.V)} points in {len(pieces)} piece(s), {len(curve.events)} events ({seconds:.2f} s of AUTO)")
+    say(f"[{name}] {len(curve.V)} points in {len(pieces)} piece(s), {len(curve.events)} events, "
+        f"{len(curve.rejected)} labels rejected, {len(curve.unresolved)} unresolved; {ledger.runs} AUTO runs "
+        f"({ledger.reruns} re-runs) took {ledger.seconds:.2f} s, the call {time.perf_counter() - wall:.2f} s")
     write_curve_outputs(curve, out, request=_request(params, V_min, V_max, amp_max, n_seeds, model.content_hash),
-                        continuation=cont, amplitude=amp_name, pieces=runs_of_piece, origin=entry.spec.origin)
+                        continuation=cont, amplitude=amp_name, pieces=runs_of_piece, origin=entry.spec.origin,
+                        cost={"auto_runs": ledger.runs, "reruns": ledger.reruns, "auto_seconds": ledger.seconds})
     return curve
+
+
+# A sweep that reverses without a fold is restarted past the reversal at most this often.
+MAX_RESTARTS = 3
+
+
+def _sweep(model: Model, params: dict, c2, run_name: str, seed: Path, raw: Path, say, ledger: Ledger,
+           refine: bool) -> tuple[ResonanceCurve, list[str]]:
+    """One direction of stage 2 from the seed orbit: the sweep run, its events confirmed
+    or located by AUTO (`relocation.settle_run`), and, where the continuation turned back
+    without a fold, a restart past that point with smaller steps.  Returns the run (the
+    runs chained) and the names of the runs that make it."""
+    r2 = run_auto(model.executable, write_constants(raw / f"c.in.{run_name}", c2), raw, run_name, restart=seed)
+    ledger.add(r2)
+    if r2.stopped:
+        say(f"[{model.name}]   {run_name}: {r2.stopped}; the piece ends at the last good point")
+    run = read_run(model, params, r2, run_name)
+    if not refine:
+        account = account_run(run)
+        pending = [Unresolved(c.kind, *c.bracket(run), c.counts_before, c.counts_after, run_name, "not re-run (refine=False)")
+                   for c in account.pending]
+        return run.with_events(account.events, account.rejected, pending), [run_name]
+    run, reversal = settle_run(model, params, run, r2, c2, raw, say, ledger, seed=seed)
+    parts, used, result = [run], [run_name], r2
+    for attempt in range(1, MAX_RESTARTS + 1):
+        if reversal is None:
+            break
+        cut = slice_run(parts[-1], 0, reversal)
+        (v0, v1) = (float(cut.V[-1]), float(parts[-1].V[reversal]))
+        say(f"[{model.name}]   {result.name} turned back at V = {v1:.6g} without a fold; restarting past it")
+        past = _restart_past(model, params, parts[-1], reversal, result, c2, raw, say, ledger, attempt)
+        if past is None:
+            parts[-1] = cut.with_events(cut.events, cut.rejected, cut.unresolved + [Unresolved(
+                "reversal", (v0, v1), (float(cut.amplitude[-1]), float(parts[-1].amplitude[reversal])),
+                None, None, result.name, "the continuation turned back without a fold and could not be "
+                "restarted past it; the curve beyond is not computed")])
+            break
+        bridge, bridge_name, result, run, reversal = past
+        parts[-1] = cut
+        parts += [bridge, run]
+        used += [bridge_name, result.name]
+    return chain_runs(parts), list(dict.fromkeys(used))
+
+
+def _restart_past(model, params, run, reversal, result, c2, raw, say, ledger, attempt):
+    """Re-run the stretch before a reversal with DSMAX / REFINE_FACTOR until it passes the
+    reversal point, then sweep on from its last orbit.  Returns (bridge, its run name,
+    result, run, reversal) -- the short re-run from the reversal's last good orbit on, the new sweep's
+    AUTO result, its settled run and its own reversal -- or None."""
+    labels = [(p, lab) for p, lab in sorted((abs(s.point), s.label) for s in read_fort8(result.s, allow_empty=True))
+              if p <= int(run.point[reversal - 1])]
+    if not labels:
+        return None
+    p0, lab = labels[-1]
+    start = int(np.flatnonzero(run.point == p0)[0])
+    dsmax = c2.DSMAX / REFINE_FACTOR
+    nmx = int((reversal - start + 1) * REFINE_FACTOR * STEP_MARGIN) + 4 * EXTRA_STEPS
+    tag = f"{result.name.split('.')[0]}.past{attempt}"
+    c = c2.with_(IRS=lab, DS=dsmax, DSMAX=dsmax, NMX=nmx, NPR=nmx)
+    try:
+        rb = run_auto(model.executable, write_constants(raw / f"c.in.{tag}", c), raw, tag, restart=result.s)
+        ledger.add(rb)
+        bridge = read_run(model, params, rb, tag)
+    except (AutoError, ParseError):
+        return None
+    if account_run(bridge).reversal is not None or len(bridge.V) < 2:
+        return None
+    # the bridge from the reversal's last good orbit on; a sweep from its end (the last
+    # label, an EP at NMX) goes on with the sweep's own steps
+    j0 = int(np.argmin(np.hypot(bridge.V - run.V[reversal - 1], bridge.amplitude - run.amplitude[reversal - 1])))
+    bridge = slice_run(bridge, j0, len(bridge.V))
+    last = max(s.label for s in read_fort8(rb.s, allow_empty=True))
+    name = f"{result.name.split('.')[0]}.on{attempt}"
+    c3 = c2.with_(IRS=last, DS=abs(c2.DS))
+    r3 = run_auto(model.executable, write_constants(raw / f"c.in.{name}", c3), raw, name, restart=rb.s)
+    ledger.add(r3)
+    run3 = read_run(model, params, r3, name)
+    run3, rev3 = settle_run(model, params, run3, r3, c3, raw, say, ledger)
+    bridge = bridge.with_events([], [], [])     # its events are the sweeps' own, met again
+    return bridge, tag, r3, run3, rev3
 
 
 def seed_speeds(V_min: float, V_max: float, n_seeds: int) -> list[float]:
@@ -214,99 +291,41 @@ def seed_speeds(V_min: float, V_max: float, n_seeds: int) -> list[float]:
     return [V_min] + [V_min + (V_max - V_min) * k / n_seeds for k in range(1, n_seeds)]
 
 
-def _relocate_stepped_over(model: Model, curve: ResonanceCurve, c2, sweep_run, raw: Path, say,
-                           seed: Path | None = None) -> ResonanceCurve:
-    """Re-run each stability change without an event from the last label before it, with
-    smaller steps, until AUTO locates the bifurcation (NOTES pitfall: a complex pair can
-    reach -1 within one step).  Before the run's first label, the re-run starts again
-    from the seed orbit (label UZ1 of the homotopy's solutions `seed`)."""
-    changes = unlocated_changes(curve)
-    if not changes:
-        return curve
-    try:
-        labelled = sorted((s.point, s.label) for s in read_fort8(sweep_run.s, allow_empty=True))
-    except ParseError:          # e.g. a run stopped at a NaN: restart from the seed only
-        labelled = []
-    events = list(curve.events)
-    for n, change in enumerate(changes, start=1):
-        point_after = int(curve.point[change.index + 1])
-        before = [(p, lab) for p, lab in labelled if p <= int(curve.point[change.index])]
-        if before:
-            (p0, lab), restart, sign = before[-1], sweep_run.s, 1.0   # the label keeps the run's direction
-        elif seed is not None:
-            (p0, lab), restart, sign = (1, "UZ1"), seed, (1.0 if c2.DS > 0 else -1.0)
-        else:
-            continue
-        steps = point_after - p0 + 2
-        dsmax = c2.DSMAX
-        found = None
-        for round_ in range(1, REFINE_ROUNDS + 1):
-            dsmax /= REFINE_FACTOR
-            nmx = int(steps * (c2.DSMAX / dsmax)) + 20
-            c = c2.with_(IRS=lab, DS=sign * dsmax, DSMAX=dsmax, NMX=nmx, NPR=100000)
-            tag = f"{sweep_run.name}.refine{n}.{round_}"
-            say(f"[{model.name}] stability change near {model.entry.continuation} = {change.V[0]:.5g} without an event "
-                f"({change.kind}?): re-locating from label {lab} with DSMAX = {dsmax:g}")
-            try:
-                r = run_auto(model.executable, _write_constants(raw / f"c.in.{tag}", c), raw, tag, restart=restart)
-                sub = resonance_curve(curve.model, curve.parameters, read_fort7(r.b), read_fort9(r.d),
-                                      continuation=model.entry.continuation, amplitude=model.layout.amplitude_name,
-                                      source=tag)
-            except (AutoError, ParseError) as err:   # the sweep stands; this change stays unresolved
-                say(f"[{model.name}]   re-location {tag} failed: {str(err).splitlines()[0]}")
-                break
-            # A fold's V lies beyond both points that bracket it (it is the turning point),
-            # by about the step times the curvature: search one bracket width further, and
-            # 0.1 % of V.
-            lo, hi = sorted(change.V)
-            pad = (hi - lo) + 1e-3 * abs(hi)
-            hits = [e for e in sub.events if lo - pad <= e.V <= hi + pad]
-            if hits:
-                found = hits
-                break
-        if found:
-            # A lone event (see unlocated_changes) is replaced by the pair the re-run found,
-            # in the re-run's order; otherwise events the sweep had located already are
-            # kept once.  Either way the new ones sit between the change's two points.
-            lone = [e for e in events if e.index == change.index + 1 and e.type == change.kind]
-            if lone and len(found) > 1:
-                events = [e for e in events if e not in lone]
-                index = change.index + 1
-            else:
-                found = [e for e in found if not any(o.type == e.type and abs(o.V - e.V) <= 1e-6 * abs(e.V)
-                                                     for o in events)]
-                index = change.index
-            for e in found:
-                events.append(Event(e.type, e.V, e.amplitude, e.multipliers, index, e.source, e.piece, e.label,
-                                    between=not (lone and len(found) > 1)))
-            say(f"[{model.name}]   located: " + ", ".join(f"{e.type} at {e.V:.6g}" for e in found))
-        else:
-            say(f"[{model.name}]   not located after {REFINE_ROUNDS} refinements; kept as an unresolved change")
-    return curve.with_events(events)
-
-
 def write_curve_outputs(curve: ResonanceCurve, out: Path, request: dict | None = None,
                         continuation: str = "V", amplitude: str = "AMPLITUDE", pieces: list | None = None,
-                        origin: str = "") -> None:
-    """``curve.csv`` and ``events.json`` in `out`, each written atomically (events.json
-    last: its presence, with the same `request`, marks the case finished)."""
+                        origin: str = "", cost: dict | None = None) -> None:
+    """``curve.csv``, ``multipliers.csv`` and ``events.json`` in `out`, each written
+    atomically (events.json last: its presence, with the same `request`, marks the case
+    finished).  events.json holds the confirmed `events`, the `rejected` AUTO labels with
+    their reasons and the `unresolved` count changes with their brackets."""
     out.mkdir(parents=True, exist_ok=True)
     _atomic(out / "curve.csv", lambda tmp: write_curve_csv(curve, tmp))
+    _atomic(out / "multipliers.csv", lambda tmp: write_multipliers_csv(curve, tmp))
     doc = {
         "model": curve.model,
         "origin": origin,     # the mechanism and its conventions (e.g. the four-bar's rotation and branch)
         "parameters": curve.parameters,
         "events": [e.to_dict() for e in curve.events],
-        "unresolved_stability_changes": [
-            {"index": c.index, "V": list(c.V), "kind": c.kind} for c in unlocated_changes(curve)
-        ],
+        "rejected": [r.to_dict() for r in curve.rejected],
+        "unresolved": [u.to_dict() for u in curve.unresolved],
+        "tolerances": {"label": LABEL_TOL, "count": COUNT_TOL, "fold_V": FOLD_V_TOL, "merge": MERGE_TOL},
         "raw": {k: os.path.relpath(v, out) for k, v in curve.raw.items()},
         "continuation": continuation,
         "amplitude": amplitude,
-        "pieces": pieces if pieces is not None else [[["sweep", False]]],
+        "pieces": pieces if pieces is not None else [[[["sweep"], False]]],
+        "cost": cost or {},
         "request": request,
     }
     write_text_atomic(out / "events.json", json.dumps(doc, indent=2) + "\n")
+
+
+def write_multipliers_csv(curve: ResonanceCurve, path: Path) -> None:
+    """``multipliers.csv``: every point's Floquet multipliers (fort.9), one row each:
+    index (into curve.csv), k (AUTO's order, 1 = the trivial one), re, im."""
+    lines = ["index,k,re,im"]
+    for i, m in enumerate(curve.multipliers):
+        lines += [f"{i},{k},{z.real!r},{z.imag!r}" for k, z in enumerate(np.asarray(m, complex).tolist(), start=1)]
+    Path(path).write_text("\n".join(lines) + "\n")
 
 
 # ---------------------------------------------------------------------------------------
@@ -314,21 +333,24 @@ def write_curve_outputs(curve: ResonanceCurve, out: Path, request: dict | None =
 # ---------------------------------------------------------------------------------------
 
 def load_curve(out: str | os.PathLike) -> ResonanceCurve:
-    """A finished curve back from its directory (events.json is written last)."""
+    """A finished curve back from its directory: points from curve.csv, multipliers from
+    multipliers.csv, events, rejected labels and unresolved changes from events.json
+    (written last)."""
     out = Path(out)
     doc = json.loads((out / "events.json").read_text())
     raw = {k: (out / v).resolve() for k, v in doc["raw"].items()}
-    amp, cont = doc["amplitude"], doc["continuation"]
-    pieces = []
-    for runs in doc.get("pieces", [[["sweep", False]]]):   # files of before pieces: one run
-        parts = [(resonance_curve(doc["model"], doc["parameters"], read_fort7(raw[f"b.{run}"]), read_fort9(raw[f"d.{run}"]),
-                                  continuation=cont, amplitude=amp), rev) for run, rev in runs]
-        pieces.append(join_runs(parts))
-    curve = combine_pieces(pieces, raw=raw)
-    events = [Event(e["type"], e["V"], e["amplitude"], np.array([complex(*z) for z in e["multipliers"]]),
-                    e["index"], e["source"], e.get("piece", 0), e.get("label", 0), e.get("between", False))
-              for e in doc["events"]]
-    return curve.with_events(events)
+    table = np.genfromtxt(out / "curve.csv", delimiter=",", names=True, ndmin=1)
+    n = len(table)
+    mult = [[] for _ in range(n)]
+    m = np.genfromtxt(out / "multipliers.csv", delimiter=",", names=True, ndmin=1)
+    for i, re, im in zip(m["index"].astype(int).tolist(), m["re"].tolist(), m["im"].tolist()):
+        mult[i].append(complex(re, im))
+    curve = ResonanceCurve(doc["model"], doc["parameters"], table["V"].astype(float), table["amplitude"].astype(float),
+                           table["stable"].astype(bool), table["branch"].astype(int), table["point"].astype(int),
+                           [np.array(x, complex) for x in mult], [], raw, table["piece"].astype(int))
+    return curve.with_events([Event.from_dict(e) for e in doc["events"]],
+                             [RejectedLabel.from_dict(r) for r in doc.get("rejected", [])],
+                             [Unresolved.from_dict(u) for u in doc.get("unresolved", [])])
 
 
 def _finished(out: Path, request: dict) -> bool:
@@ -472,7 +494,7 @@ def compute_locus(model: Model, curve: ResonanceCurve, event: Event, bounds: dic
     restart = raw / f"s.{event.source}"
     out.mkdir(parents=True, exist_ok=True)
     c0 = locus_constants(model.layout, entry.continuation, entry.homotopy, event.label, bounds, amp_max, ds=0.005)
-    start = run_auto(model.executable, _write_constants(out / f"c.in.{tag}.start", c0), out, f"{tag}.start",
+    start = run_auto(model.executable, write_constants(out / f"c.in.{tag}.start", c0), out, f"{tag}.start",
                      restart=restart)
     branches = read_fort7(start.b)
     if not branches or len(branches[-1].lab) == 0 or branches[-1].lab[-1] == 0:
@@ -481,7 +503,7 @@ def compute_locus(model: Model, curve: ResonanceCurve, event: Event, bounds: dic
     pieces = []
     for sign in (+1, -1):
         c = c0.with_(IRS=last, DS=sign * 0.005)
-        run = run_auto(model.executable, _write_constants(out / f"c.in.{tag}.{'+' if sign > 0 else '-'}", c), out,
+        run = run_auto(model.executable, write_constants(out / f"c.in.{tag}.{'+' if sign > 0 else '-'}", c), out,
                        f"{tag}.{'fw' if sign > 0 else 'bw'}", restart=start.s)
         for b in read_fort7(run.b):
             cols = [b.column(entry.homotopy), b.column(entry.continuation), b.column(model.layout.amplitude_name)]
@@ -570,19 +592,6 @@ def compute_boundaries(
     unexplained = [p for p in points if locus_of(p, loci, tol) is None]
     say(f"[{name}] {len(points)} sweep events, {len(loci)} loci; {len(unexplained)} events on no locus")
     return Boundaries(points, loci, curves, cases)
-
-
-def _atomic(path: Path, write: Callable[[Path], None]) -> None:
-    """Write `path` through a temporary file and a rename: readers never see half a file."""
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    write(tmp)
-    os.replace(tmp, path)
-
-
-def write_text_atomic(path: str | os.PathLike, text: str) -> None:
-    """`path` gets `text`, atomically."""
-    _atomic(Path(path), lambda tmp: tmp.write_text(text))
 
 
 @dataclass(frozen=True)

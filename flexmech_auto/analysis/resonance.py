@@ -1,34 +1,35 @@
 """Resonance curves (amplitude vs crank speed V) from AUTO's periodic-orbit branches.
 
-A `ResonanceCurve` holds every continuation point with its stability and Floquet
-multipliers, and the bifurcations met along the curve in order (paper section 3: a
-multiplier leaving the unit circle through +1 is a fold or jump (LP), through -1 a flip
-or period doubling (PD), a complex pair a torus (TR)).  Pure data from parsed files:
-no AUTO runs here (the pipeline re-runs AUTO where `unlocated_changes` asks it to).
+A `ResonanceCurve` holds every continuation point with its stability, Floquet
+multipliers and their counts by side of the unit circle (`stability.Counts`), and the
+bifurcations met along the curve in order (paper section 3: a multiplier leaving the
+unit circle through +1 is a fold or jump (LP), through -1 a flip or period doubling
+(PD), a complex pair a torus (TR)).  Every event is an AUTO label that the multipliers
+confirm (`events.account_run`); labels they contradict are kept apart as `rejected`,
+and changes of the counts that no AUTO run could locate as `unresolved`.  Pure data
+from parsed files: no AUTO runs here.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 
 from ..fortfiles import PointType, point_type
+from . import stability
+from .stability import Counts
 
 # AUTO's point types of periodic-solution events (AUTO-07p manual, fort.7 TY codes 5-8),
 # and the paper's name for each.
 EVENT_TYPES = {PointType.LP_ODE: "LP", PointType.BP_ODE: "BP", PointType.PD: "PD", PointType.TR: "TR"}
 EVENT_MEANING = {"LP": "fold (jump)", "PD": "flip (period doubling)", "TR": "torus (Neimark-Sacker)", "BP": "branch point"}
-# A periodic orbit of the autonomous extended system always has one multiplier 1 (the
-# phase); the oscillator contributes one near exp(-4 pi) ~ 3.5e-6.  A multiplier counts
-# as the trivial one when it lies this close to 1.
-TRIVIAL_MULTIPLIER_TOL = 1e-4
 
 
 @dataclass(frozen=True)
 class Event:
-    """A bifurcation on a resonance curve.
+    """A bifurcation on a resonance curve, located by AUTO and confirmed by the multipliers.
 
     Attributes
     ----------
@@ -43,7 +44,7 @@ class Event:
     index : int
         Position along the curve (index into the curve's point arrays) of the point.
     source : str
-        The run that located it (``sweep``, or ``refine-N`` for a re-location).
+        The run that located it (``sweep``, or ``sweep.refine3.2`` for a re-location).
     piece : int
         Which piece of the curve it belongs to (0 when the curve is one piece).
     label : int
@@ -51,6 +52,9 @@ class Event:
     between : bool
         False: `index` is the event's own point (AUTO located it on the curve's run).
         True: it was located by a re-run and lies between points `index` and `index` + 1.
+    counts_before, counts_after : Counts or None
+        Multipliers outside the unit circle on the orbits just before and just after it
+        along the run that located it (`stability.Counts`).
     """
 
     type: str
@@ -62,31 +66,20 @@ class Event:
     piece: int = 0
     label: int = 0
     between: bool = False
+    counts_before: Counts | None = None
+    counts_after: Counts | None = None
 
     @property
     def critical_multiplier(self) -> complex | None:
-        """The Floquet multiplier that makes this event: the non-trivial one nearest +1 (LP),
-        -1 (PD), or the unit circle (TR); None if there are no multipliers."""
-        m = nontrivial_multipliers(self.multipliers)
-        m = m[np.abs(m) > 1e-3]          # the oscillator's ~3.5e-6 is no candidate
-        if m.size == 0:
-            return None
-        if self.type == "LP":
-            dist = np.abs(m - 1.0)
-        elif self.type == "PD":
-            dist = np.abs(m + 1.0)
-        else:
-            dist = np.abs(np.abs(m) - 1.0)
-        return complex(m[int(np.argmin(dist))])
+        """The Floquet multiplier that crossed: the non-trivial one nearest +1 (LP, BP),
+        -1 (PD), or the complex one nearest the unit circle (TR); None without multipliers."""
+        return stability.critical(self.type, self.multipliers)
 
     @property
     def check_distance(self) -> float:
-        """How far the critical multiplier is from where the event type puts it (a check of
-        AUTO's location: small at a well-located fold or flip)."""
-        z = self.critical_multiplier
-        if z is None:
-            return float("nan")
-        return abs(z - 1.0) if self.type == "LP" else abs(z + 1.0) if self.type == "PD" else abs(abs(z) - 1.0)
+        """How far the critical multiplier is from where the event type puts it (small at a
+        well-located event; accepted only below `stability.LABEL_TOL`)."""
+        return stability.distance(self.type, self.critical_multiplier)
 
     def to_dict(self) -> dict:
         z = self.critical_multiplier
@@ -102,17 +95,72 @@ class Event:
             "between": self.between,
             "critical_multiplier": None if z is None else [z.real, z.imag],
             "check_distance": self.check_distance,
+            "counts_before": None if self.counts_before is None else list(self.counts_before.as_tuple()),
+            "counts_after": None if self.counts_after is None else list(self.counts_after.as_tuple()),
         }
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "Event":
+        counts = lambda c: None if c is None else Counts(*c)
+        return cls(d["type"], d["V"], d["amplitude"], np.array([complex(*z) for z in d["multipliers"]]),
+                   d["index"], d["source"], d.get("piece", 0), d.get("label", 0), d.get("between", False),
+                   counts(d.get("counts_before")), counts(d.get("counts_after")))
 
 
 @dataclass(frozen=True)
-class StabilityChange:
-    """Stability changes between points i and i+1 with no AUTO event between them
-    (a bifurcation stepped over): the pipeline re-runs this stretch with smaller steps."""
+class RejectedLabel:
+    """An AUTO label the Floquet multipliers contradict: not an event (`reason` says why)."""
 
-    index: int
+    type: str
+    V: float
+    amplitude: float
+    source: str
+    label: int
+    reason: str
+    critical_multiplier: complex | None = None
+    piece: int = 0
+
+    def to_dict(self) -> dict:
+        z = self.critical_multiplier
+        return {"type": self.type, "V": self.V, "amplitude": self.amplitude, "source": self.source,
+                "label": self.label, "reason": self.reason, "piece": self.piece,
+                "critical_multiplier": None if z is None else [z.real, z.imag]}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "RejectedLabel":
+        z = d.get("critical_multiplier")
+        return cls(d["type"], d["V"], d["amplitude"], d["source"], d["label"], d["reason"],
+                   None if z is None else complex(*z), d.get("piece", 0))
+
+
+@dataclass(frozen=True)
+class Unresolved:
+    """A change of the multiplier counts that no AUTO run located: its bracket.
+
+    `V` and `amplitude` are the two orbits (in run order) between which the count changed;
+    `kind` the event the change would be (LP, PD, TR), or ``reversal`` where the
+    continuation turned back without a fold (the curve beyond is not computed)."""
+
+    kind: str
     V: tuple[float, float]
-    kind: str  # which way the critical multiplier left: "LP" (+1), "PD" (-1), "TR" (complex)
+    amplitude: tuple[float, float]
+    counts_before: Counts | None
+    counts_after: Counts | None
+    source: str
+    reason: str
+    piece: int = 0
+
+    def to_dict(self) -> dict:
+        c = lambda x: None if x is None else list(x.as_tuple())
+        return {"kind": self.kind, "V": list(self.V), "amplitude": list(self.amplitude),
+                "counts_before": c(self.counts_before), "counts_after": c(self.counts_after),
+                "source": self.source, "reason": self.reason, "piece": self.piece}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "Unresolved":
+        c = lambda x: None if x is None else Counts(*x)
+        return cls(d["kind"], tuple(d["V"]), tuple(d["amplitude"]), c(d["counts_before"]), c(d["counts_after"]),
+                   d["source"], d["reason"], d.get("piece", 0))
 
 
 @dataclass(frozen=True)
@@ -132,11 +180,17 @@ class ResonanceCurve:
     multipliers : list of ndarray
         Floquet multipliers of each point (fort.9), complex.
     events : list of Event
-        In order along the curve.
+        In order along the curve; each confirmed by the multipliers.
     parameters : dict
         The model's parameter values (the fixed ones).
     raw : dict
         Paths of AUTO's raw files behind the curve (name -> Path).
+    piece : ndarray of int
+        Which piece each point belongs to.
+    rejected : list of RejectedLabel
+        AUTO labels that are not events.
+    unresolved : list of Unresolved
+        Count changes no AUTO run could locate.
     """
 
     model: str
@@ -150,10 +204,17 @@ class ResonanceCurve:
     events: list
     raw: dict = field(default_factory=dict)
     piece: np.ndarray | None = None
+    rejected: list = field(default_factory=list)
+    unresolved: list = field(default_factory=list)
 
     def __post_init__(self):
         if self.piece is None:
             object.__setattr__(self, "piece", np.zeros(len(self.V), int))
+
+    @property
+    def counts(self) -> list[Counts | None]:
+        """`stability.Counts` of every point (None where AUTO wrote no multipliers)."""
+        return [stability.count(m) for m in self.multipliers]
 
     @property
     def n_pieces(self) -> int:
@@ -162,10 +223,13 @@ class ResonanceCurve:
     def events_of(self, kind: str) -> list[Event]:
         return [e for e in self.events if e.type == kind]
 
-    def with_events(self, events: list[Event]) -> "ResonanceCurve":
-        ordered = sorted(events, key=lambda e: e.index)   # stable: events at one index keep their order
-        return ResonanceCurve(self.model, self.parameters, self.V, self.amplitude, self.stable,
-                              self.branch, self.point, self.multipliers, ordered, self.raw, self.piece)
+    def with_events(self, events: list[Event], rejected: list | None = None,
+                    unresolved: list | None = None) -> "ResonanceCurve":
+        """A copy with these events (sorted along the curve; events at one index keep their
+        order) and, when given, these rejected labels and unresolved changes."""
+        ordered = sorted(events, key=lambda e: e.index)
+        return replace(self, events=ordered, rejected=self.rejected if rejected is None else list(rejected),
+                       unresolved=self.unresolved if unresolved is None else list(unresolved))
 
     def passes_through(self, V: float, amplitude: float, V_scale: float, amp_scale: float, tol: float = 2e-3) -> bool:
         """Whether the curve passes within `tol` of the point (V, amplitude), distances in
@@ -174,23 +238,28 @@ class ResonanceCurve:
         p = np.array([V / V_scale, amplitude / amp_scale])
         for k in range(self.n_pieces):
             idx = np.flatnonzero(self.piece == k)
-            xy = np.column_stack([self.V[idx] / V_scale, self.amplitude[idx] / amp_scale])
-            if len(xy) == 1:
-                if np.linalg.norm(xy[0] - p) <= tol:
-                    return True
-                continue
-            a, ab = xy[:-1], xy[1:] - xy[:-1]
-            t = np.clip(np.einsum("ij,ij->i", p - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300), 0, 1)
-            if np.min(np.linalg.norm(a + t[:, None] * ab - p, axis=1)) <= tol:
+            if polyline_distance(self.V[idx] / V_scale, self.amplitude[idx] / amp_scale, p) <= tol:
                 return True
         return False
+
+
+def polyline_distance(x: np.ndarray, y: np.ndarray, p: np.ndarray) -> float:
+    """Smallest distance from point `p` to the polyline through (x, y) (inf when empty)."""
+    xy = np.column_stack([x, y])
+    if len(xy) == 0:
+        return float("inf")
+    if len(xy) == 1:
+        return float(np.linalg.norm(xy[0] - p))
+    a, ab = xy[:-1], xy[1:] - xy[:-1]
+    t = np.clip(np.einsum("ij,ij->i", p - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300), 0, 1)
+    return float(np.min(np.linalg.norm(a + t[:, None] * ab - p, axis=1)))
 
 
 def join_runs(parts: list[tuple["ResonanceCurve", bool]]) -> "ResonanceCurve":
     """One piece from the runs that continue it, each (curve, reversed): a backward run
     is reversed so that the piece runs in one direction; the seed orbit that both runs
     start from is kept once (an event on the dropped copy moves to the kept one)."""
-    V, amp, stable, br, pt, mult, events = [], [], [], [], [], [], []
+    V, amp, stable, br, pt, mult, events, rejected, unresolved = [], [], [], [], [], [], [], [], []
     for k, (c, rev) in enumerate(parts):
         n = len(c.V)
         order = np.arange(n)[::-1] if rev else np.arange(n)
@@ -207,62 +276,69 @@ def join_runs(parts: list[tuple["ResonanceCurve", bool]]) -> "ResonanceCurve":
         ordered_events = reversed(c.events) if rev else c.events    # along the piece's direction
         for e in ordered_events:
             idx = position[e.index]
-            if rev and e.between:
-                # between points i and i+1 of the run = between j-1 and j of the reversed piece
-                idx = position[e.index + 1] if e.index + 1 in position else max(idx - 1, offset)
-            events.append(Event(e.type, e.V, e.amplitude, e.multipliers, idx, e.source, e.piece, e.label, e.between))
+            before, after = e.counts_before, e.counts_after
+            if rev:
+                before, after = after, before
+                if e.between:
+                    # between points i and i+1 of the run = between j-1 and j of the reversed piece
+                    idx = position[e.index + 1] if e.index + 1 in position else max(idx - 1, offset)
+            events.append(replace(e, index=idx, counts_before=before, counts_after=after))
+        rejected += c.rejected
+        unresolved += [replace(u, V=u.V[::-1], amplitude=u.amplitude[::-1], counts_before=u.counts_after,
+                               counts_after=u.counts_before) if rev else u for u in c.unresolved]
     first = parts[0][0]
     return ResonanceCurve(first.model, first.parameters, np.array(V, float), np.array(amp, float),
                           np.array(stable, bool), np.array(br, int), np.array(pt, int), mult,
-                          sorted(events, key=lambda e: e.index), {})
+                          sorted(events, key=lambda e: e.index), {}, None, rejected, unresolved)
+
+
+def slice_run(run: "ResonanceCurve", lo: int, hi: int) -> "ResonanceCurve":
+    """Points lo .. hi - 1 of one run, with the events that lie on them (re-indexed)."""
+    keep = slice(lo, hi)
+    events = [replace(e, index=e.index - lo) for e in run.events if lo <= e.index < hi]
+    return ResonanceCurve(run.model, run.parameters, run.V[keep], run.amplitude[keep], run.stable[keep],
+                          run.branch[keep], run.point[keep], run.multipliers[keep], events, dict(run.raw), None,
+                          list(run.rejected), list(run.unresolved))
+
+
+def chain_runs(parts: list["ResonanceCurve"]) -> "ResonanceCurve":
+    """Runs that continue one another in one direction, each starting on the last orbit of
+    the one before (a restart past a reversal): that orbit is kept once."""
+    out = parts[0]
+    for p in parts[1:]:
+        p = slice_run(p, 1, len(p.V))
+        n = len(out.V)
+        events = out.events + [replace(e, index=e.index + n) for e in p.events]
+        out = ResonanceCurve(out.model, out.parameters, np.r_[out.V, p.V], np.r_[out.amplitude, p.amplitude],
+                             np.r_[out.stable, p.stable], np.r_[out.branch, p.branch], np.r_[out.point, p.point],
+                             list(out.multipliers) + list(p.multipliers), events, dict(out.raw), None,
+                             out.rejected + [r for r in p.rejected if r not in out.rejected],
+                             out.unresolved + [u for u in p.unresolved if u not in out.unresolved])
+    return out
 
 
 def combine_pieces(pieces: list["ResonanceCurve"], raw: dict | None = None) -> "ResonanceCurve":
     """All pieces of a curve in one object: arrays concatenated, `piece` numbering them,
-    every event told its piece."""
-    if len(pieces) == 1:
-        p = pieces[0]
-        return ResonanceCurve(p.model, p.parameters, p.V, p.amplitude, p.stable, p.branch, p.point,
-                              p.multipliers, p.events, dict(raw or {}), np.zeros(len(p.V), int))
-    cat = lambda name: np.concatenate([getattr(p, name) for p in pieces])
-    events, offset = [], 0
+    every event, rejected label and unresolved change told its piece."""
+    events, rejected, unresolved, offset = [], [], [], 0
     for k, p in enumerate(pieces):
-        events += [Event(e.type, e.V, e.amplitude, e.multipliers, e.index + offset, e.source, k, e.label, e.between)
-                   for e in p.events]
+        events += [replace(e, index=e.index + offset, piece=k) for e in p.events]
+        rejected += [replace(r, piece=k) for r in p.rejected]
+        unresolved += [replace(u, piece=k) for u in p.unresolved]
         offset += len(p.V)
+    cat = lambda name: np.concatenate([getattr(p, name) for p in pieces])
     first = pieces[0]
     return ResonanceCurve(first.model, first.parameters, cat("V"), cat("amplitude"), cat("stable"), cat("branch"),
                           cat("point"), [m for p in pieces for m in p.multipliers], events, dict(raw or {}),
-                          np.concatenate([np.full(len(p.V), k) for k, p in enumerate(pieces)]))
-
-
-def nontrivial_multipliers(multipliers: np.ndarray) -> np.ndarray:
-    """Drop the phase multiplier (the one closest to 1, if within TRIVIAL_MULTIPLIER_TOL)."""
-    m = np.asarray(multipliers, dtype=complex)
-    if m.size == 0:
-        return m
-    k = int(np.argmin(np.abs(m - 1.0)))
-    if abs(m[k] - 1.0) < TRIVIAL_MULTIPLIER_TOL:
-        m = np.delete(m, k)
-    return m
-
-
-def critical_kind(before: np.ndarray, after: np.ndarray) -> str:
-    """Which way a multiplier left (or entered) the unit circle between two points."""
-    a, b = nontrivial_multipliers(before), nontrivial_multipliers(after)
-    if a.size == 0 or b.size == 0:
-        return "unknown"
-    # the multiplier of largest modulus on the unstable side tells the crossing
-    z = (b if np.max(np.abs(b)) >= np.max(np.abs(a)) else a)
-    z = z[int(np.argmax(np.abs(z)))]
-    if abs(z.imag) > 1e-8:
-        return "TR"
-    return "LP" if z.real > 0 else "PD"
+                          np.concatenate([np.full(len(p.V), k) for k, p in enumerate(pieces)]), rejected, unresolved)
 
 
 def resonance_curve(model: str, parameters: dict, branches, diagnostics, continuation: str = "V",
                     amplitude: str = "AMPLITUDE", source: str = "sweep", raw: dict | None = None) -> ResonanceCurve:
     """Build a curve from parsed fort.7 branches and fort.9 diagnostics of one run.
+
+    Its `events` are the run's AUTO labels (LP, BP, PD, TR) as they stand: candidates,
+    which `events.account_run` confirms against the multipliers or rejects.
 
     Parameters
     ----------
@@ -291,40 +367,15 @@ def resonance_curve(model: str, parameters: dict, branches, diagnostics, continu
                           dict(raw or {}))
 
 
-def unlocated_changes(curve: ResonanceCurve) -> list[StabilityChange]:
-    """Stability changes between neighbouring points with no event at either point, and
-    lone events on a stable stretch.
-
-    AUTO flags the first point after a located bifurcation with the new stability, so a
-    change at point i+1 is explained when point i or i+1 is an event.  A fold or flip
-    with stable orbits on both sides cannot be alone: a multiplier left the unit circle
-    and came back within a step or two (a narrow period-doubling zone, two folds), and
-    AUTO located only one of the pair; the stretch around it is re-run too.
-    """
-    explained = {e.index for e in curve.events} | {e.index + 1 for e in curve.events}
-    changes = []
-    for e in curve.events:
-        i = e.index
-        if 0 < i < len(curve.V) - 1 and curve.piece[i - 1] == curve.piece[i + 1] and e.type in ("LP", "PD"):
-            if curve.stable[i - 1] and curve.stable[i + 1] and curve.stable[i]:
-                partners = [o for o in curve.events if o is not e and o.type == e.type and abs(o.index - i) <= 1]
-                if not partners:
-                    changes.append(StabilityChange(i - 1, (float(curve.V[i - 1]), float(curve.V[i + 1])), e.type))
-    for i in range(len(curve.V) - 1):
-        if curve.piece[i] != curve.piece[i + 1]:
-            continue
-        if curve.stable[i] != curve.stable[i + 1] and (i + 1) not in explained and i not in explained:
-            kind = critical_kind(curve.multipliers[i], curve.multipliers[i + 1])
-            changes.append(StabilityChange(i, (float(curve.V[i]), float(curve.V[i + 1])), kind))
-    return changes
-
-
 def write_curve_csv(curve: ResonanceCurve, path: Path) -> None:
-    """``curve.csv``: V, amplitude, stable, branch, point, piece (one row per continuation point)."""
-    lines = ["V,amplitude,stable,branch,point,piece"]
-    lines += [f"{v!r},{a!r},{int(s)},{b},{p},{k}" for v, a, s, b, p, k in
-              zip(curve.V.tolist(), curve.amplitude.tolist(), curve.stable.tolist(), curve.branch.tolist(),
-                  curve.point.tolist(), curve.piece.tolist())]
+    """``curve.csv``: V, amplitude, stable, the multiplier counts n_plus, n_minus, n_complex
+    (`stability.Counts`; empty where AUTO wrote no multipliers), branch, point, piece (one
+    row per continuation point)."""
+    lines = ["V,amplitude,stable,n_plus,n_minus,n_complex,branch,point,piece"]
+    for v, a, s, c, b, p, k in zip(curve.V.tolist(), curve.amplitude.tolist(), curve.stable.tolist(), curve.counts,
+                                   curve.branch.tolist(), curve.point.tolist(), curve.piece.tolist()):
+        n = ",," if c is None else f"{c.n_plus},{c.n_minus},{c.n_complex}"
+        lines.append(f"{v!r},{a!r},{int(s)},{n},{b},{p},{k}")
     Path(path).write_text("\n".join(lines) + "\n")
 
 

@@ -113,7 +113,7 @@ def render_constants(c: AutoConstants) -> str:
 # AUTO's pseudo-arclength; 0.01 resolves the sharp folds of the slider-crank curves, and
 # every stability change without an event is re-located with smaller steps (pipeline.py).
 HOMOTOPY_STEPS = dict(NMX=400, NPR=1000, DS=0.01, DSMIN=1e-5, DSMAX=0.02)
-SWEEP_STEPS = dict(NMX=3000, NPR=20, DS=0.01, DSMIN=1e-5, DSMAX=0.01)
+SWEEP_STEPS = dict(NMX=3000, NPR=5, DS=0.01, DSMIN=1e-5, DSMAX=0.01)
 
 
 def homotopy_constants(layout: ModelLayout, parameter: str, target: float) -> AutoConstants:

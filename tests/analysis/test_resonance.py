@@ -1,9 +1,8 @@
 """Resonance-curve bookkeeping on small synthetic curves (no AUTO): joining a backward and
-a forward run, pieces, stepped-over changes, amplitudes at a speed."""
+a forward run, pieces, amplitudes at a speed."""
 import numpy as np
 
-from flexmech_auto.analysis.resonance import (Event, ResonanceCurve, amplitudes_at, combine_pieces, join_runs,
-                                              unlocated_changes)
+from flexmech_auto.analysis.resonance import Event, ResonanceCurve, amplitudes_at, combine_pieces, join_runs
 
 
 def _curve(V, amp, stable, events=(), piece=None):
@@ -42,20 +41,6 @@ def test_join_runs_reversed_between_event_sits_between_the_same_two_orbits():
     piece = join_runs([(back, True)])
     (pd,) = piece.events
     assert (piece.V[pd.index], piece.V[pd.index + 1]) == (0.3, 0.4)
-
-
-def test_unlocated_changes_finds_a_stepped_over_change_but_not_one_across_pieces():
-    curve = combine_pieces([_curve([0.1, 0.2, 0.3], [1, 1, 1], [1, 1, 0]), _curve([0.9, 1.0], [1, 1], [1, 1])])
-    (change,) = unlocated_changes(curve)
-    assert change.V == (0.2, 0.3)
-    explained = curve.with_events([_event("PD", 0.25, 1)])
-    assert unlocated_changes(explained) == []
-
-
-def test_unlocated_changes_flags_a_lone_flip_on_a_stable_stretch():
-    curve = _curve([0.1, 0.2, 0.3, 0.4], [1, 1, 1, 1], [1, 1, 1, 1], [_event("PD", 0.2, 1)])
-    (change,) = unlocated_changes(curve)
-    assert change.kind == "PD" and change.V == (0.1, 0.3)
 
 
 def test_amplitudes_at_counts_a_point_exactly_at_V_once_and_reaches_the_curves_ends():

@@ -1,0 +1,180 @@
+"""Every stability change of one AUTO run accounted for: labels against multiplier counts.
+
+Along a run, the non-trivial Floquet multipliers outside the unit circle are counted at
+every point (`stability.count`).  Each change of the counts between two neighbouring
+points is one crossing of the circle or more (`stability.crossings`): through +1 a fold
+or branch point, through -1 a flip, a complex pair a torus.  `account_run` matches
+AUTO's labels to those crossings:
+
+* a label is **confirmed** when its critical multiplier lies within
+  `stability.LABEL_TOL` of where its type puts it, a crossing of its kind happens on one
+  of its two sides, and (a fold) its V is extremal among its neighbours;
+* a label the multipliers contradict is **rejected**, with the reason;
+* a crossing that no label claims is **pending**: the pipeline re-runs AUTO over its
+  bracket with smaller steps (`relocation.py`) until AUTO locates it, or reports it as
+  unresolved.
+
+A label whose multiplier is on target but changes no count may sit on a narrow zone
+whose two ends AUTO stepped over (a multiplier out and back within a step): it is
+pending too, as a ``pair``, and rejected only when smaller steps show no crossing.  A
+rejected fold after which the run retraces its own path is a reversal of the
+continuation, not a fold of the orbit: the run is cut there (`RunAccount.reversal`).
+
+Pure data: no AUTO runs, no files.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from . import stability
+from .resonance import Event, RejectedLabel, ResonanceCurve, polyline_distance
+from .stability import LABEL_TOL, Counts
+
+# A fold lies where V is extremal along the curve: AUTO's fold point may lie short of a
+# neighbour by at most this, relative to V.  At a sharp fold the steps are nearly
+# perpendicular to V and the neighbours' V scatter by ~1e-5 (relative) around the turn
+# (slider-crank M = 5, mu1 = 0.05, R1 = 0.1, V = 0.30118); the unconverged location of
+# the issue was 6e-4 short of its neighbour.
+FOLD_V_TOL = 1e-4
+# The same event met by two runs (a sweep and a re-run over the same stretch) is one:
+# same type, V within MERGE_TOL and amplitude within MERGE_AMP_TOL, relative (the
+# amplitude is a maximum over the mesh, and re-runs use a finer mesh).
+MERGE_TOL = 1e-5
+MERGE_AMP_TOL = 1e-3
+# Retracing: the run's points after a rejected fold lie on its own path before it, within
+# this fraction of the run's extent in V and amplitude.
+RETRACE_TOL = 1e-5
+RETRACE_POINTS = 3
+
+
+@dataclass(frozen=True)
+class Change:
+    """A stability change of a run that no label there explains, between points `lo` and
+    `hi` of the run (hi = lo + 1 for a count change).
+
+    kind: ``LP``, ``PD``, ``TR`` (the crossing), or ``pair`` for a label whose multiplier
+    is on target with no count change around it (`label` is that label)."""
+
+    kind: str
+    lo: int
+    hi: int
+    counts_before: Counts | None
+    counts_after: Counts | None
+    label: Event | None = None
+
+    def bracket(self, run: ResonanceCurve) -> tuple[tuple[float, float], tuple[float, float]]:
+        """(V, amplitude) pairs of the two orbits bracketing the change."""
+        return ((float(run.V[self.lo]), float(run.V[self.hi])),
+                (float(run.amplitude[self.lo]), float(run.amplitude[self.hi])))
+
+
+@dataclass(frozen=True)
+class RunAccount:
+    """One run's labels and count changes, sorted out (see the module docstring).
+
+    `events` carry the run's own indices; `reversal` is the index of the rejected fold
+    at which the run turned back on itself (the points after it retrace the run), or
+    None."""
+
+    events: list
+    rejected: list
+    pending: list
+    reversal: int | None = None
+
+
+def _event_kind(label_type: str) -> str:
+    """The crossing a label claims: folds and branch points both cross +1."""
+    return "LP" if label_type in ("LP", "BP") else label_type
+
+
+def fold_overshoot(run: ResonanceCurve, i: int) -> float:
+    """How far, relative to V, a neighbour of point i lies beyond it in V on the side of
+    the turn (0 when V[i] is extremal among i-1, i, i+1, or i is an end of the run)."""
+    if i <= 0 or i >= len(run.V) - 1:
+        return 0.0
+    a, v, b = run.V[i - 1], run.V[i], run.V[i + 1]
+    if (v - a) * (v - b) >= 0:          # a maximum or a minimum
+        return 0.0
+    return float(min(abs(v - a), abs(v - b)) / max(abs(v), 1e-300))
+
+
+def retraces(run: ResonanceCurve, i: int) -> bool:
+    """Whether the run's points after i lie on its path before i (a reversal at i)."""
+    after = range(i + 1, min(i + 1 + RETRACE_POINTS, len(run.V)))
+    if len(after) == 0 or i < 2:
+        return False
+    sv = max(float(np.ptp(run.V)), 1e-12)
+    sa = max(float(np.ptp(run.amplitude)), 1e-12)
+    x, y = run.V[:i] / sv, run.amplitude[:i] / sa
+    return all(polyline_distance(x, y, np.array([run.V[j] / sv, run.amplitude[j] / sa])) <= RETRACE_TOL
+               for j in after)
+
+
+def account_run(run: ResonanceCurve) -> RunAccount:
+    """Sort out one AUTO run: its labels (the candidate `run.events` of `resonance_curve`)
+    against the crossings its multiplier counts show."""
+    counts = run.counts
+    open_crossings = []           # [k, kind, direction]: between points k and k + 1
+    for k in range(len(run.V) - 1):
+        if counts[k] is not None and counts[k + 1] is not None:
+            open_crossings += [[k, kind, d] for kind, d in stability.crossings(counts[k], counts[k + 1])]
+    events, rejected, pairs = [], [], []
+    reversal = None
+    for label in run.events:
+        i, kind = label.index, _event_kind(label.type)
+        z = label.critical_multiplier
+        dist = stability.distance(label.type, z)
+        mine = [c for c in open_crossings if c[1] == kind and c[0] in (i - 1, i)]
+
+        def reject(reason):
+            rejected.append(RejectedLabel(label.type, label.V, label.amplitude, label.source, label.label, reason, z))
+
+        if not dist <= LABEL_TOL:
+            where = {"LP": "+1", "BP": "+1", "PD": "-1"}.get(label.type, "the unit circle")
+            reject(f"critical multiplier {_fmt(z)} is {dist:.3g} from {where} (tolerance {LABEL_TOL:g})")
+            if label.type == "LP" and not mine and reversal is None and retraces(run, i):
+                reversal = i
+            continue
+        overshoot = fold_overshoot(run, i) if label.type == "LP" else 0.0
+        if overshoot > FOLD_V_TOL:
+            reject(f"not at the turning point: a neighbouring orbit lies {overshoot:.3g} (relative) beyond it in V "
+                   f"(tolerance {FOLD_V_TOL:g}); AUTO's location did not converge")
+            continue
+        if not mine:
+            pairs.append(Change("pair", max(i - 1, 0), min(i + 1, len(run.V) - 1), counts[max(i - 1, 0)],
+                                counts[min(i + 1, len(run.V) - 1)], label))
+            continue
+        # the crossing on the side where the label's own count differs from its neighbour's
+        c = min(mine, key=lambda c: abs(c[0] + 0.5 - i))
+        open_crossings.remove(c)
+        events.append(replace(label, counts_before=counts[c[0]], counts_after=counts[c[0] + 1]))
+    if reversal is not None:        # nothing after a reversal counts: it retraces the run
+        events = [e for e in events if e.index < reversal]
+        open_crossings = [c for c in open_crossings if c[0] + 1 <= reversal]
+        pairs = [p for p in pairs if p.hi <= reversal]
+    pending = [Change(kind, k, k + 1, counts[k], counts[k + 1]) for k, kind, _ in open_crossings] + pairs
+    return RunAccount(events, rejected, sorted(pending, key=lambda c: c.lo), reversal)
+
+
+def merge_events(events: list[Event]) -> list[Event]:
+    """Events of the same type at the same place (V within MERGE_TOL and amplitude within
+    MERGE_AMP_TOL, relative) kept once: the first met."""
+    kept: list[Event] = []
+    for e in events:
+        if not any(o.type == e.type and o.piece == e.piece and _close(o.V, e.V, MERGE_TOL)
+                   and _close(o.amplitude, e.amplitude, MERGE_AMP_TOL) for o in kept):
+            kept.append(e)
+    return kept
+
+
+def _close(a: float, b: float, tol: float) -> bool:
+    return abs(a - b) <= tol * max(abs(a), abs(b), 1e-3)
+
+
+def _fmt(z: complex | None) -> str:
+    if z is None:
+        return "none"
+    return f"{z.real:.5g}" if z.imag == 0 else f"{z.real:.5g}{z.imag:+.5g}i"
