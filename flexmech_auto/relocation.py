@@ -216,21 +216,30 @@ def _index_of(run: ResonanceCurve, label: RejectedLabel) -> int:
 
 
 def _window(run: ResonanceCurve, change: Change, sub: ResonanceCurve) -> tuple[int, int] | None:
-    """The re-run's points matching the bracket: (j0, j1), its points nearest to the run's
-    orbits `lo` and `hi`, in order; None when the re-run never comes near `hi`.
+    """The re-run's points matching the bracket: (j0, j1), from the start of the re-run's
+    segment nearest to the run's orbit `lo` to the end of its segment nearest to `hi`;
+    None when the re-run never comes within REACH_TOL of `hi`.
 
-    Near a sharp fold the amplitude (a maximum over the mesh) scatters by ~1e-5 from step
-    to step, so several re-run points can be about equally near one orbit: the window
-    takes the first of those for `lo` and the last for `hi`, keeping everything between."""
+    Distances are to segments, not points: a re-run with a smaller DSMAX may still step
+    past both orbits in one step.  Near a sharp fold the amplitude (a maximum over the
+    mesh) scatters by ~1e-5 from step to step, so several segments can be about equally
+    near one orbit: the window takes the first of those for `lo` and the last for `hi`."""
     if len(sub.V) < 2:
         return None
     sv = max(float(np.ptp(run.V)), 1e-12)
     sa = max(float(np.ptp(run.amplitude)), 1e-12)
-    d = lambda k: np.hypot((sub.V - run.V[k]) / sv, (sub.amplitude - run.amplitude[k]) / sa)
-    d0 = d(change.lo)
+    xy = np.column_stack([sub.V / sv, sub.amplitude / sa])
+    a, ab = xy[:-1], xy[1:] - xy[:-1]
+
+    def to_segments(k):
+        p = np.array([run.V[k] / sv, run.amplitude[k] / sa])
+        t = np.clip(np.einsum("ij,ij->i", p - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300), 0, 1)
+        return np.linalg.norm(a + t[:, None] * ab - p, axis=1)
+
+    d0 = to_segments(change.lo)
     j0 = int(np.flatnonzero(d0 <= d0.min() + WINDOW_SLACK)[0])
-    d1 = d(change.hi)[j0:]
+    d1 = to_segments(change.hi)[j0:]
     if d1.min() > REACH_TOL:
         return None
-    j1 = j0 + int(np.flatnonzero(d1 <= d1.min() + WINDOW_SLACK)[-1])
+    j1 = j0 + int(np.flatnonzero(d1 <= d1.min() + WINDOW_SLACK)[-1]) + 1
     return j0, j1
