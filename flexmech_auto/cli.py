@@ -69,8 +69,20 @@ def _cmd_curve(args: argparse.Namespace) -> int:
     plot_resonance_curves([curve], out / "curve.png", title)
     for e in curve.events:
         print(f"{e.type:3s} V = {e.V:.6f}  amplitude = {e.amplitude:.5f}  ({e.source})")
+    if curve.rejected:
+        print(f"{len(curve.rejected)} AUTO labels or count changes rejected by the multipliers (events.json: rejected)")
+    _warn_unresolved(curve)
     print(f"wrote {out / 'curve.csv'}, {out / 'events.json'}, {out / 'curve.png'}; AUTO's files in {out / 'raw'}")
     return 0
+
+
+def _warn_unresolved(curve, where: str = "") -> None:
+    """Every stability change no AUTO run could locate, as a warning with its bracket."""
+    for u in curve.unresolved:
+        what = "the continuation turned back without a fold" if u.kind == "reversal" else f"a {u.kind} (count change " \
+            f"{u.counts_before} -> {u.counts_after})"
+        print(f"flexmech: warning:{where} {what} between V = {u.V[0]:.6g} and {u.V[1]:.6g} "
+              f"(amplitude {u.amplitude[0]:.4g} to {u.amplitude[1]:.4g}) was not located: {u.reason}", file=sys.stderr)
 
 
 def _parse_range(text: str, default_step: float = 0.01) -> list[float]:
@@ -101,6 +113,8 @@ def _cmd_boundaries(args: argparse.Namespace) -> int:
     zones = [z for c in result.curves for z in unstable_zones(c)]
     title = f"{args.model}: instability zones, " + ", ".join(f"{k} = {v:g}" for k, v in values.items())
     plot_boundaries(result, zones, out / "boundaries.png", title, label_R1=args.label_R1)
+    for c in result.curves:
+        _warn_unresolved(c, f" R1 = {c.parameters.get('R1', float('nan')):g}:")
     failed = [c for c in result.cases if c.status == "failed"]
     print(f"{len(result.points)} sweep events, {len(result.loci)} loci; wrote {out / 'loci.csv'}, "
           f"{out / 'sweep_events.csv'}, {out / 'boundaries.png'}")

@@ -102,6 +102,7 @@ def compute_curve(
     progress: Callable[[str], None] | None = _progress_default,
     refine: bool = True,
     n_seeds: int = DEFAULT_SEEDS,
+    sweep_overrides: dict | None = None,
 ) -> ResonanceCurve:
     """One resonance curve of catalog model `name`, written to `out`.
 
@@ -117,7 +118,15 @@ def compute_curve(
         peaks pass `amp_max` falls into pieces below it, and each seed whose orbit is on
         no piece found so far starts a new one, continued both ways.
     out : path
-        Directory for ``curve.csv``, ``events.json`` and AUTO's raw files.
+        Directory for ``curve.csv``, ``multipliers.csv``, ``events.json`` and AUTO's raw
+        files.
+    refine : bool
+        Re-run every count change no AUTO label explains (default); without it they are
+        reported unresolved.
+    sweep_overrides : dict, optional
+        AUTO constants for the sweeps, by AUTO's names (e.g. ``{"DSMAX": 1e-3, "NTST":
+        80, "NMX": 30000}`` for a finer run to check a curve against); re-runs scale from
+        them.
 
     Raises
     ------
@@ -179,6 +188,7 @@ def compute_curve(
         for sign in ((+1,) if k == 0 else (-1, +1)):
             run_name = f"sweep{tag}" + ("-" if sign < 0 else "")
             c2 = sweep_constants(layout, cont, V_min, V_max, amp_max, irs="UZ1")
+            c2 = c2.with_(**(sweep_overrides or {}))
             c2 = c2.with_(DS=sign * abs(c2.DS))
             sub, used = _sweep(model, params, c2, run_name, r1.s, raw, say, ledger, refine)
             for r in used:
