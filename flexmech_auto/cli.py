@@ -65,7 +65,7 @@ def _cmd_curve(args: argparse.Namespace) -> int:
     values = _parse_sets(args.set)
     out = Path(args.out)
     curve = compute_curve(args.model, values, args.V_min, args.V_max, out, amp_max=args.amp_max, install=install)
-    title = f"{args.model}: " + ", ".join(f"{k} = {v:g}" for k, v in curve.parameters.items())
+    title = f"{args.model}: " + ", ".join(f"{k} = {v:g}" for k, v in curve.parameters.items() if k != "V")
     plot_resonance_curves([curve], out / "curve.png", title)
     for e in curve.events:
         print(f"{e.type:3s} V = {e.V:.6f}  amplitude = {e.amplitude:.5f}  ({e.source})")

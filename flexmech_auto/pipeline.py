@@ -220,46 +220,70 @@ MAX_RESTARTS = 3
 def _sweep(model: Model, params: dict, c2, run_name: str, seed: Path, raw: Path, say, ledger: Ledger,
            refine: bool) -> tuple[ResonanceCurve, list[str]]:
     """One direction of stage 2 from the seed orbit: the sweep run, its events confirmed
-    or located by AUTO (`relocation.settle_run`), and, where the continuation turned back
+    or located by AUTO (`relocation.settle_run`), and, where the continuation turned in V
     without a fold, a restart past that point with smaller steps.  Returns the run (the
     runs chained) and the names of the runs that make it."""
     r2 = run_auto(model.executable, write_constants(raw / f"c.in.{run_name}", c2), raw, run_name, restart=seed)
     ledger.add(r2)
     if r2.stopped:
         say(f"[{model.name}]   {run_name}: {r2.stopped}; the piece ends at the last good point")
-    run = read_run(model, params, r2, run_name)
+    run = _within_stops(read_run(model, params, r2, run_name), c2)
     if not refine:
         account = account_run(run)
         pending = [Unresolved(c.kind, *c.bracket(run), c.counts_before, c.counts_after, run_name, "not re-run (refine=False)")
                    for c in account.pending]
         return run.with_events(account.events, account.rejected, pending), [run_name]
-    run, reversal = settle_run(model, params, run, r2, c2, raw, say, ledger, seed=seed)
-    parts, used, result = [run], [run_name], r2
-    for attempt in range(1, MAX_RESTARTS + 1):
-        if reversal is None:
-            break
-        cut = slice_run(parts[-1], 0, reversal)
-        (v0, v1) = (float(cut.V[-1]), float(parts[-1].V[reversal]))
-        say(f"[{model.name}]   {result.name} turned back at V = {v1:.6g} without a fold; restarting past it")
-        past = _restart_past(model, params, parts[-1], reversal, result, c2, raw, say, ledger, attempt)
-        if past is None:
-            parts[-1] = cut.with_events(cut.events, cut.rejected, cut.unresolved + [Unresolved(
-                "reversal", (v0, v1), (float(cut.amplitude[-1]), float(parts[-1].amplitude[reversal])),
-                None, None, result.name, "the continuation turned back without a fold and could not be "
-                "restarted past it; the curve beyond is not computed")])
-            break
-        bridge, bridge_name, result, run, reversal = past
-        parts[-1] = cut
-        parts += [bridge, run]
-        used += [bridge_name, result.name]
-    return chain_runs(parts), list(dict.fromkeys(used))
+    return _settle_sweep(model, params, run, r2, c2, raw, say, ledger, seed, 1)
+
+
+def _within_stops(run: ResonanceCurve, c2) -> ResonanceCurve:
+    """The run up to its first point outside the sweep's stops (UZSTOP in V and the
+    amplitude).  AUTO stops there only when it locates the stop: where its secant
+    iterations do not converge within ITMX it notes a "possible special point" and runs
+    on (seen: a four-bar sweep past V_min = 0.2 into negative speeds)."""
+    cont = c2.ICP[0]
+    lo, hi = min(c2.UZSTOP[cont]), max(c2.UZSTOP[cont])
+    amax = min((v for k, values in c2.UZSTOP.items() if k != cont for v in values), default=np.inf)
+    pad = 1e-9 * max(1.0, abs(hi))
+    outside = np.flatnonzero((run.V < lo - pad) | (run.V > hi + pad) | (run.amplitude > amax * (1 + 1e-9)))
+    return run if len(outside) == 0 else slice_run(run, 0, int(outside[0]))
+
+
+def _settle_sweep(model, params, run, result, c2, raw, say, ledger, seed, attempt):
+    """`relocation.settle_run` of a sweep, and its restart past a reversal (at most
+    MAX_RESTARTS times along one direction)."""
+    reversal = account_run(run).reversal
+    past = None
+    if reversal is not None and attempt <= MAX_RESTARTS:
+        say(f"[{model.name}]   {result.name} turns at V = {run.V[reversal]:.6g} with no multiplier at +1: "
+            f"restarting past it with smaller steps")
+        past = _restart_past(model, params, run, reversal, result, c2, raw, say, ledger, attempt)
+    if past is None:
+        settled, _ = settle_run(model, params, run, result, c2, raw, say, ledger, seed=seed)
+        if reversal is not None:
+            settled = settled.with_events(settled.events, settled.rejected, settled.unresolved + [Unresolved(
+                "reversal", (float(run.V[reversal - 1]), float(run.V[reversal])),
+                (float(run.amplitude[reversal - 1]), float(run.amplitude[reversal])), None, None, result.name,
+                "the continuation turns in V where no multiplier is near +1, also with smaller steps; "
+                "the curve after it is kept as AUTO continued it")])
+        return settled, [result.name]
+    bridge, bridge_name, r3, run3 = past
+    cut, _ = settle_run(model, params, slice_run(run, 0, reversal), result, c2, raw, say, ledger, seed=seed)
+    label = next(e for e in run.events if e.index == reversal)
+    cut = cut.with_events(cut.events, cut.rejected + [RejectedLabel(
+        label.type, label.V, label.amplitude, label.source, label.label,
+        f"a reversal of the continuation, not a fold: no multiplier near +1 ({label.critical_multiplier:.5g}), and "
+        f"re-run {bridge_name} with smaller steps goes on past it; the sweep's points after it are dropped",
+        label.critical_multiplier)])
+    rest, names = _settle_sweep(model, params, run3, r3, c2, raw, say, ledger, None, attempt + 1)
+    return chain_runs([cut, bridge, rest]), [result.name, bridge_name] + names
 
 
 def _restart_past(model, params, run, reversal, result, c2, raw, say, ledger, attempt):
-    """Re-run the stretch before a reversal with DSMAX / REFINE_FACTOR until it passes the
-    reversal point, then sweep on from its last orbit.  Returns (bridge, its run name,
-    result, run, reversal) -- the short re-run from the reversal's last good orbit on, the new sweep's
-    AUTO result, its settled run and its own reversal -- or None."""
+    """Re-run the stretch before a reversal with DSMAX / REFINE_FACTOR; where the re-run
+    goes on past the reversal's V (it does not turn there), sweep on from its last orbit.
+    Returns (bridge, its run name, the new sweep's AUTO result, its run) -- the bridge
+    from the reversal's last good orbit on -- or None when the re-run turns there too."""
     labels = [(p, lab) for p, lab in sorted((abs(s.point), s.label) for s in read_fort8(result.s, allow_empty=True))
               if p <= int(run.point[reversal - 1])]
     if not labels:
@@ -268,29 +292,31 @@ def _restart_past(model, params, run, reversal, result, c2, raw, say, ledger, at
     start = int(np.flatnonzero(run.point == p0)[0])
     dsmax = c2.DSMAX / REFINE_FACTOR
     nmx = int((reversal - start + 1) * REFINE_FACTOR * STEP_MARGIN) + 4 * EXTRA_STEPS
-    tag = f"{result.name.split('.')[0]}.past{attempt}"
+    base = result.name.split(".")[0]
+    tag = f"{base}.past{attempt}"
     c = c2.with_(IRS=lab, DS=dsmax, DSMAX=dsmax, NMX=nmx, NPR=nmx)
     try:
         rb = run_auto(model.executable, write_constants(raw / f"c.in.{tag}", c), raw, tag, restart=result.s)
         ledger.add(rb)
-        bridge = read_run(model, params, rb, tag)
+        bridge = _within_stops(read_run(model, params, rb, tag), c2)
     except (AutoError, ParseError):
         return None
-    if account_run(bridge).reversal is not None or len(bridge.V) < 2:
+    heading = np.sign(run.V[reversal] - run.V[reversal - 1])
+    if len(bridge.V) < 2 or not np.max(heading * (bridge.V - run.V[reversal])) > FOLD_V_TOL * abs(run.V[reversal]):
         return None
-    # the bridge from the reversal's last good orbit on; a sweep from its end (the last
-    # label, an EP at NMX) goes on with the sweep's own steps
+    if account_run(bridge).reversal is not None:
+        return None
+    # the bridge from the reversal's last good orbit on; a sweep from its end (its last
+    # label, the EP at NMX) goes on with the sweep's own steps
     j0 = int(np.argmin(np.hypot(bridge.V - run.V[reversal - 1], bridge.amplitude - run.amplitude[reversal - 1])))
-    bridge = slice_run(bridge, j0, len(bridge.V))
     last = max(s.label for s in read_fort8(rb.s, allow_empty=True))
-    name = f"{result.name.split('.')[0]}.on{attempt}"
+    name = f"{base}.on{attempt}"
     c3 = c2.with_(IRS=last, DS=abs(c2.DS))
     r3 = run_auto(model.executable, write_constants(raw / f"c.in.{name}", c3), raw, name, restart=rb.s)
     ledger.add(r3)
-    run3 = read_run(model, params, r3, name)
-    run3, rev3 = settle_run(model, params, run3, r3, c3, raw, say, ledger)
-    bridge = bridge.with_events([], [], [])     # its events are the sweeps' own, met again
-    return bridge, tag, r3, run3, rev3
+    run3 = _within_stops(read_run(model, params, r3, name), c2)
+    # the bridge's own labels are the sweeps' events met again, or the reversal's
+    return slice_run(bridge, j0, len(bridge.V)).with_events([], [], []), tag, r3, run3
 
 
 def seed_speeds(V_min: float, V_max: float, n_seeds: int) -> list[float]:

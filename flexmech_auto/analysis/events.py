@@ -17,8 +17,9 @@ AUTO's labels to those crossings:
 A label whose multiplier is on target but changes no count may sit on a narrow zone
 whose two ends AUTO stepped over (a multiplier out and back within a step): it is
 pending too, as a ``pair``, and rejected only when smaller steps show no crossing.  A
-rejected fold after which the run retraces its own path is a reversal of the
-continuation, not a fold of the orbit: the run is cut there (`RunAccount.reversal`).
+rejected fold at which the run turns in V with no multiplier near +1 is a reversal of the
+continuation, not a fold of the orbit (`RunAccount.reversal`): the pipeline restarts the
+run past it with smaller steps.
 
 Pure data: no AUTO runs, no files.
 """
@@ -30,7 +31,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from . import stability
-from .resonance import Event, RejectedLabel, ResonanceCurve, polyline_distance
+from .resonance import Event, RejectedLabel, ResonanceCurve
 from .stability import LABEL_TOL, Counts
 
 # A fold lies where V is extremal along the curve: AUTO's fold point may lie short of a
@@ -44,10 +45,9 @@ FOLD_V_TOL = 1e-4
 # amplitude is a maximum over the mesh, and re-runs use a finer mesh).
 MERGE_TOL = 1e-5
 MERGE_AMP_TOL = 1e-3
-# Retracing: the run's points after a rejected fold lie on its own path before it, within
-# this fraction of the run's extent in V and amplitude.
-RETRACE_TOL = 1e-5
-RETRACE_POINTS = 3
+# A rejected fold label at which the run turns in V, with no +1 crossing within this many
+# points of it, is a reversal of the continuation, not a fold of the orbit.
+REVERSAL_CLEARANCE = 3
 
 
 @dataclass(frozen=True)
@@ -75,9 +75,10 @@ class Change:
 class RunAccount:
     """One run's labels and count changes, sorted out (see the module docstring).
 
-    `events` carry the run's own indices; `reversal` is the index of the rejected fold
-    at which the run turned back on itself (the points after it retrace the run), or
-    None."""
+    `events` carry the run's own indices; `reversal` is the index of the first rejected
+    fold at which the run turns in V with no multiplier crossing +1 nearby, or None.
+    Everything is accounted over the whole run; the pipeline decides what a reversal
+    cuts."""
 
     events: list
     rejected: list
@@ -101,16 +102,10 @@ def fold_overshoot(run: ResonanceCurve, i: int) -> float:
     return float(min(abs(v - a), abs(v - b)) / max(abs(v), 1e-300))
 
 
-def retraces(run: ResonanceCurve, i: int) -> bool:
-    """Whether the run's points after i lie on its path before i (a reversal at i)."""
-    after = range(i + 1, min(i + 1 + RETRACE_POINTS, len(run.V)))
-    if len(after) == 0 or i < 2:
-        return False
-    sv = max(float(np.ptp(run.V)), 1e-12)
-    sa = max(float(np.ptp(run.amplitude)), 1e-12)
-    x, y = run.V[:i] / sv, run.amplitude[:i] / sa
-    return all(polyline_distance(x, y, np.array([run.V[j] / sv, run.amplitude[j] / sa])) <= RETRACE_TOL
-               for j in after)
+def _turns_near(run: ResonanceCurve, i: int) -> bool:
+    """Whether V has an extremum at point i - 1, i or i + 1 of the run."""
+    dv = np.diff(run.V)
+    return any(0 < k < len(run.V) - 1 and dv[k - 1] * dv[k] < 0 for k in (i - 1, i, i + 1))
 
 
 def account_run(run: ResonanceCurve) -> RunAccount:
@@ -135,7 +130,8 @@ def account_run(run: ResonanceCurve) -> RunAccount:
         if not dist <= LABEL_TOL:
             where = {"LP": "+1", "BP": "+1", "PD": "-1"}.get(label.type, "the unit circle")
             reject(f"critical multiplier {_fmt(z)} is {dist:.3g} from {where} (tolerance {LABEL_TOL:g})")
-            if label.type == "LP" and not mine and reversal is None and retraces(run, i):
+            if label.type == "LP" and reversal is None and _turns_near(run, i) \
+                    and not any(c[1] == "LP" and abs(c[0] + 0.5 - i) <= REVERSAL_CLEARANCE for c in open_crossings):
                 reversal = i
             continue
         overshoot = fold_overshoot(run, i) if label.type == "LP" else 0.0
@@ -151,10 +147,6 @@ def account_run(run: ResonanceCurve) -> RunAccount:
         c = min(mine, key=lambda c: abs(c[0] + 0.5 - i))
         open_crossings.remove(c)
         events.append(replace(label, counts_before=counts[c[0]], counts_after=counts[c[0] + 1]))
-    if reversal is not None:        # nothing after a reversal counts: it retraces the run
-        events = [e for e in events if e.index < reversal]
-        open_crossings = [c for c in open_crossings if c[0] + 1 <= reversal]
-        pairs = [p for p in pairs if p.hi <= reversal]
     pending = [Change(kind, k, k + 1, counts[k], counts[k + 1]) for k, kind, _ in open_crossings] + pairs
     return RunAccount(events, rejected, sorted(pending, key=lambda c: c.lo), reversal)
 
