@@ -49,10 +49,18 @@ def test_slider_crank_curve_writes_csv_and_events_json(curves):
     curve = curves[0.04]
     out = curve.raw["b.sweep"].parent.parent
     rows = (out / "curve.csv").read_text().splitlines()
-    assert rows[0] == "V,amplitude,stable,branch,point,piece" and len(rows) == len(curve.V) + 1
+    assert rows[0] == "V,amplitude,stable,n_plus,n_minus,n_complex,branch,point,piece" and len(rows) == len(curve.V) + 1
+    # the counts agree with AUTO's stable flag (its own count, tolerance 1e-5) at every
+    # regular point: stable <=> none outside (at an event a multiplier sits on the circle)
+    on_events = {e.index for e in curve.events if not e.between}
+    for i, row in enumerate(rows[1:]):
+        v, a, stable, n_plus, n_minus, n_complex, *_ = row.split(",")
+        if n_plus != "" and i not in on_events:
+            assert (stable == "1") == (int(n_plus) + int(n_minus) + int(n_complex) == 0), row
     doc = json.loads((out / "events.json").read_text())
     assert doc["model"] == "slider_crank" and doc["parameters"]["R1"] == 0.04
     assert [e["type"] for e in doc["events"]] == [e.type for e in curve.events]
+    assert doc["unresolved"] == [] and doc["cost"]["auto_runs"] >= 2
     for name in ("b.sweep", "s.sweep", "d.sweep"):
         assert (out / "raw" / name).stat().st_size > 0
 
