@@ -15,6 +15,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import pickle
 import sys
 import time
 from dataclasses import dataclass
@@ -29,11 +30,10 @@ from .analysis.resonance import (Event, RejectedLabel, ResonanceCurve, Unresolve
 from .analysis.stability import COUNT_TOL, LABEL_TOL
 from .atomic import write_atomic as _atomic
 from .atomic import write_text_atomic
-from .codegen.auto_c import layout_of, render_c
 from .codegen.catalog import catalog_entry
 from .codegen.constants import homotopy_constants, render_constants, sweep_constants
-from .eom import derive_eom
 from .fortfiles import ParseError, read_fort7, read_fort8, read_fort9
+from .parameters import ParameterTable
 from .relocation import EXTRA_STEPS, REFINE_FACTOR, STEP_MARGIN, Ledger, read_run, settle_run, write_constants
 from .runner import AutoError, AutoInstall, build_executable, run_auto
 
@@ -49,32 +49,53 @@ def _progress_default(message: str) -> None:
 
 @dataclass(frozen=True)
 class Model:
-    """A catalog model ready to run: its equations' layout and its AUTO executable."""
+    """A catalog model ready to run: its equations' layout, its parameters and its AUTO
+    executable.  Plain data: a warm call gets it from the model cache without SymPy."""
 
     name: str
     entry: object
-    mechanism: object
+    parameters: ParameterTable
     layout: object
     source: Path
     executable: Path
     content_hash: str
 
 
+@dataclass(frozen=True)
+class _Card:
+    """What deriving a model gives, kept in the model cache (``cards/``): the layout, the
+    parameter table and the generated C file with its content hash."""
+
+    layout: object
+    parameters: ParameterTable
+    source: Path
+    content_hash: str
+
+
 _MODEL_CACHE: dict[tuple, Model] = {}
+# The package files that decide a generated model: a change to any of them derives anew.
+_GENERATOR_FILES = ("parameters.py", "eom.py", "mechanisms/*.py", "codegen/*.py", "codegen/templates/*.in")
 
 
 def _cache_dir() -> Path:
     return Path(os.environ.get("FLEXMECH_CACHE", Path.home() / ".cache" / "flexmech_auto"))
 
 
-def prepare_model(name: str, install: AutoInstall | None = None, cache_dir: Path | None = None) -> Model:
-    """Derive, render and build model `name` (cached in-process and on disk by content)."""
-    install = install or AutoInstall.locate()
-    cache = Path(cache_dir or _cache_dir())
-    key = (name, install.root, cache)
-    if key in _MODEL_CACHE and _MODEL_CACHE[key].executable.is_file() and _MODEL_CACHE[key].source.is_file():
-        return _MODEL_CACHE[key]
-    entry = catalog_entry(name)
+def _generator_fingerprint() -> str:
+    """Hash of the package sources that generate models (`_GENERATOR_FILES`)."""
+    root = Path(__file__).resolve().parent
+    h = hashlib.sha256()
+    for pattern in _GENERATOR_FILES:
+        for f in sorted(root.glob(pattern)):
+            h.update(f.relative_to(root).as_posix().encode() + b"\0" + f.read_bytes())
+    return h.hexdigest()[:16]
+
+
+def _derive(entry, name: str, cache: Path) -> _Card:
+    """Build the mechanism, derive its equations and render its C file (SymPy: the cold path)."""
+    from .codegen.auto_c import layout_of, render_c  # SymPy, imported only here
+    from .eom import derive_eom
+        
     mechanism = entry.build(**entry.kwargs)
     eom = derive_eom(mechanism)
     text = render_c(eom, entry.spec)
@@ -83,9 +104,43 @@ def prepare_model(name: str, install: AutoInstall | None = None, cache_dir: Path
     src = src_dir / f"{name}.c"
     if not src.is_file() or src.read_text() != text:
         write_text_atomic(src, text)
-    exe = build_executable(src, install, cache / "exe", extra_sources=[CSRC / s for s in CSRC_SOURCES],
+    return _Card(layout_of(eom), mechanism.parameter_table(), src, hashlib.sha256(text.encode()).hexdigest()[:16])
+
+
+def _read_card(path: Path) -> _Card | None:
+    """A card from the model cache, or None when it is missing, unreadable or stale (its C
+    file gone or changed)."""
+    try:
+        card = pickle.loads(path.read_bytes())
+    except (OSError, pickle.UnpicklingError, EOFError, AttributeError, ImportError, TypeError, ValueError):
+        return None
+    if not isinstance(card, _Card) or not card.source.is_file():
+        return None
+    if hashlib.sha256(card.source.read_bytes()).hexdigest()[:16] != card.content_hash:
+        return None
+    return card
+
+
+def prepare_model(name: str, install: AutoInstall | None = None, cache_dir: Path | None = None) -> Model:
+    """Model `name` ready to run: derived, rendered and built once, then cached in-process
+    and on disk (its card by the catalog recipe and the generator's sources, its
+    executable by content), so that a warm call runs no SymPy."""
+    install = install or AutoInstall.locate()
+    cache = Path(cache_dir or _cache_dir())
+    key = (name, install.root, cache)
+    if key in _MODEL_CACHE and _MODEL_CACHE[key].executable.is_file() and _MODEL_CACHE[key].source.is_file():
+        return _MODEL_CACHE[key]
+    entry = catalog_entry(name)
+    recipe = hashlib.sha256(f"{entry.recipe}\0{entry.spec!r}\0{_generator_fingerprint()}".encode()).hexdigest()[:16]
+    card_path = cache / "cards" / f"{name}-{recipe}.pkl"
+    card = _read_card(card_path)
+    if card is None:
+        card = _derive(entry, name, cache)
+        card_path.parent.mkdir(parents=True, exist_ok=True)
+        _atomic(card_path, lambda tmp: tmp.write_bytes(pickle.dumps(card)))
+    exe = build_executable(card.source, install, cache / "exe", extra_sources=[CSRC / s for s in CSRC_SOURCES],
                            include_dirs=[CSRC])
-    model = Model(name, entry, mechanism, layout_of(eom), src, exe, hashlib.sha256(text.encode()).hexdigest()[:16])
+    model = Model(name, entry, card.parameters, card.layout, card.source, exe, card.content_hash)
     _MODEL_CACHE[key] = model
     return model
 
@@ -103,6 +158,7 @@ def compute_curve(
     refine: bool = True,
     n_seeds: int = DEFAULT_SEEDS,
     sweep_overrides: dict | None = None,
+    workers: int | None = None,
 ) -> ResonanceCurve:
     """One resonance curve of catalog model `name`, written to `out`.
 
@@ -127,6 +183,8 @@ def compute_curve(
         AUTO constants for the sweeps, by AUTO's names (e.g. ``{"DSMAX": 1e-3, "NTST":
         80, "NMX": 30000}`` for a finer run to check a curve against); re-runs scale from
         them.
+    workers : int, optional
+        AUTO re-runs in parallel (default: one per core).
 
     Raises
     ------
@@ -136,14 +194,13 @@ def compute_curve(
     say = progress or (lambda m: None)
     wall = time.perf_counter()
     entry = catalog_entry(name)
-    mechanism = entry.build(**entry.kwargs)
-    params = mechanism.validate(dict(values))
     cont = entry.continuation
     if not (0 < V_min < V_max):
         raise ValueError(f"the crank-speed range needs 0 < V_min < V_max; got V_min={V_min}, V_max={V_max}")
     if not amp_max > 0:
         raise ValueError(f"amp_max must be > 0; got {amp_max}")
     model = prepare_model(name, install)
+    params = model.parameters.validate(dict(values))
     layout = model.layout
     out = Path(out)
     raw = out / "raw"
@@ -190,7 +247,7 @@ def compute_curve(
             c2 = sweep_constants(layout, cont, V_min, V_max, amp_max, irs="UZ1")
             c2 = c2.with_(**(sweep_overrides or {}))
             c2 = c2.with_(DS=sign * abs(c2.DS))
-            sub, used = _sweep(model, params, c2, run_name, r1.s, raw, say, ledger, refine)
+            sub, used = _sweep(model, params, c2, run_name, r1.s, raw, say, ledger, refine, workers)
             for r in used:
                 raw_files.update({f"b.{r}": raw / f"b.{r}", f"s.{r}": raw / f"s.{r}", f"d.{r}": raw / f"d.{r}"})
             parts.append((sub, sign < 0))
@@ -218,7 +275,7 @@ MAX_RESTARTS = 3
 
 
 def _sweep(model: Model, params: dict, c2, run_name: str, seed: Path, raw: Path, say, ledger: Ledger,
-           refine: bool) -> tuple[ResonanceCurve, list[str]]:
+           refine: bool, workers: int | None = None) -> tuple[ResonanceCurve, list[str]]:
     """One direction of stage 2 from the seed orbit: the sweep run, its events confirmed
     or located by AUTO (`relocation.settle_run`), and, where the continuation turned in V
     without a fold, a restart past that point with smaller steps.  Returns the run (the
@@ -233,7 +290,7 @@ def _sweep(model: Model, params: dict, c2, run_name: str, seed: Path, raw: Path,
         pending = [Unresolved(c.kind, *c.bracket(run), c.counts_before, c.counts_after, run_name, "not re-run (refine=False)")
                    for c in account.pending]
         return run.with_events(account.events, account.rejected, pending), [run_name]
-    return _settle_sweep(model, params, run, r2, c2, raw, say, ledger, seed, 1)
+    return _settle_sweep(model, params, run, r2, c2, raw, say, ledger, seed, 1, workers)
 
 
 def _within_stops(run: ResonanceCurve, c2) -> ResonanceCurve:
@@ -249,7 +306,7 @@ def _within_stops(run: ResonanceCurve, c2) -> ResonanceCurve:
     return run if len(outside) == 0 else slice_run(run, 0, int(outside[0]))
 
 
-def _settle_sweep(model, params, run, result, c2, raw, say, ledger, seed, attempt):
+def _settle_sweep(model, params, run, result, c2, raw, say, ledger, seed, attempt, workers=None):
     """`relocation.settle_run` of a sweep, and its restart past a reversal (at most
     MAX_RESTARTS times along one direction)."""
     reversal = account_run(run).reversal
@@ -259,7 +316,7 @@ def _settle_sweep(model, params, run, result, c2, raw, say, ledger, seed, attemp
             f"restarting past it with smaller steps")
         past = _restart_past(model, params, run, reversal, result, c2, raw, say, ledger, attempt)
     if past is None:
-        settled, _ = settle_run(model, params, run, result, c2, raw, say, ledger, seed=seed)
+        settled, _ = settle_run(model, params, run, result, c2, raw, say, ledger, seed=seed, workers=workers)
         if reversal is not None:
             settled = settled.with_events(settled.events, settled.rejected, settled.unresolved + [Unresolved(
                 "reversal", (float(run.V[reversal - 1]), float(run.V[reversal])),
@@ -268,14 +325,15 @@ def _settle_sweep(model, params, run, result, c2, raw, say, ledger, seed, attemp
                 "the curve after it is kept as AUTO continued it")])
         return settled, [result.name]
     bridge, bridge_name, r3, run3 = past
-    cut, _ = settle_run(model, params, slice_run(run, 0, reversal), result, c2, raw, say, ledger, seed=seed)
+    cut, _ = settle_run(model, params, slice_run(run, 0, reversal), result, c2, raw, say, ledger, seed=seed,
+                        workers=workers)
     label = next(e for e in run.events if e.index == reversal)
     cut = cut.with_events(cut.events, cut.rejected + [RejectedLabel(
         label.type, label.V, label.amplitude, label.source, label.label,
         f"a reversal of the continuation, not a fold: no multiplier near +1 ({label.critical_multiplier:.5g}), and "
         f"re-run {bridge_name} with smaller steps goes on past it; the sweep's points after it are dropped",
         label.critical_multiplier)])
-    rest, names = _settle_sweep(model, params, run3, r3, c2, raw, say, ledger, None, attempt + 1)
+    rest, names = _settle_sweep(model, params, run3, r3, c2, raw, say, ledger, None, attempt + 1, workers)
     return chain_runs([cut, bridge, rest]), [result.name, bridge_name] + names
 
 
@@ -414,7 +472,7 @@ def _sweep_worker(args) -> tuple[str, str]:
     try:
         install = AutoInstall.locate(auto_dir)
         compute_curve(name, values, V_min, V_max, out, amp_max=amp_max, install=install, progress=None,
-                      n_seeds=n_seeds)
+                      n_seeds=n_seeds, workers=1)   # the sweep runs its curves in parallel instead
         return "computed", ""
     except Exception as err:  # reported per case; the sweep goes on
         Path(out).mkdir(parents=True, exist_ok=True)
@@ -450,20 +508,19 @@ def run_sweep(
     if not (0 < V_min < V_max):
         raise ValueError(f"the crank-speed range needs 0 < V_min < V_max; got V_min={V_min}, V_max={V_max}")
     R1_values = list(dict.fromkeys(float(r) for r in R1_values))      # each crank length once, in order
-    mechanism = entry.build(**entry.kwargs)
-    for r in R1_values:                                                # every case valid before any runs
-        mechanism.validate({**values, homotopy: r})
     dirs = {r: f"{homotopy}_{r:.10g}" for r in R1_values}
     if len(set(dirs.values())) != len(dirs):
         raise ValueError(f"crank lengths too close to keep apart in directory names: {sorted(R1_values)}")
     install = install or AutoInstall.locate()
     model = prepare_model(name, install)   # derive, render, build once, before the workers
+    for r in R1_values:                                                # every case valid before any runs
+        model.parameters.validate({**values, homotopy: r})
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     cases, todo = {}, []
     for r in R1_values:
         case_values = {**values, homotopy: r}
-        params = mechanism.validate(case_values)
+        params = model.parameters.validate(case_values)
         case_dir = out / dirs[r]
         request = _request(params, V_min, V_max, amp_max, n_seeds, model.content_hash)  # as compute_curve writes it
         if _finished(case_dir, request):

@@ -21,6 +21,9 @@ class PaperEvent:
 
     ``order`` counts events of this type on increasing speed along the curve (1 = first),
     which is how the text names them ("the response jumps at V = 0.8034").
+    ``printed_unit`` is the unit of the last printed digit of ``V`` (the text prints every
+    speed of section 4.1.1 to four decimals); a computed speed that rounds to the printed
+    one lies within ``rounding_tol`` = half of it.
     """
 
     M: float
@@ -29,9 +32,17 @@ class PaperEvent:
     V: float
     order: int
     source: str
+    printed_unit: float = 1e-4
+
+    @property
+    def rounding_tol(self) -> float:
+        """Half a unit in the last printed digit of V (printed digits: 0.8034 -> 0.5e-4)."""
+        return 0.5 * self.printed_unit
 
 
-# Section 4.1.1, M = 2.  Tolerance for acceptance tests: 1e-3 relative (the paper gives 4 digits).
+# Section 4.1.1, M = 2.  Tolerance for acceptance tests: half a unit in the last printed
+# digit, |computed - printed| <= 0.5e-4 (`PaperEvent.rounding_tol`), plus the computation's
+# own margin, which tests/test_slider_crank_paper.py measures and states.
 SLIDER_CRANK_M2 = (
     PaperEvent(2.0, 0.04, "LP", 0.8034, 1, "sec. 4.1.1, Fig. 4: R1 = 0.04 jumps at V = 0.8034"),
     PaperEvent(2.0, 0.04, "PD", 1.0714, 1, "sec. 4.1.1, Fig. 4: R1 = 0.04 flip at V = 1.0714"),

@@ -18,6 +18,9 @@ flip's multiplier is the nearest one, src/periodic.f90 FNSPBV).
 
 from __future__ import annotations
 
+import os
+import threading
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Callable
@@ -48,6 +51,9 @@ EXTRA_STEPS = 8
 # At most this many re-runs for one curve (a stretch where the curve zig-zags at the
 # scale of the steps could otherwise ask for many): the rest is reported unresolved.
 MAX_RERUNS = 60
+# Re-runs of one sweep's changes in parallel, this many at a time (one per core; a sweep
+# over crank lengths runs its curves in parallel instead and passes workers=1).
+RERUN_WORKERS = os.cpu_count() or 1
 # A re-run reached a sweep orbit when it passes within this fraction of the run's extent
 # in V and amplitude of it.
 REACH_TOL = 2e-3
@@ -57,17 +63,28 @@ WINDOW_SLACK = 2e-4
 
 @dataclass
 class Ledger:
-    """What the AUTO runs of one curve cost: every run counts (the honest total)."""
+    """What the AUTO runs of one curve cost: every run counts (the honest total).
+    `seconds` adds up the runs' own wall times (re-runs in parallel overlap)."""
 
     runs: int = 0
     seconds: float = 0.0
     reruns: int = 0
     names: list = field(default_factory=list)
+    lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
 
     def add(self, result) -> None:
-        self.runs += 1
-        self.seconds += result.seconds
-        self.names.append(result.name)
+        with self.lock:
+            self.runs += 1
+            self.seconds += result.seconds
+            self.names.append(result.name)
+
+    def take_rerun(self) -> bool:
+        """Count one more re-run; False when the curve's budget (MAX_RERUNS) is spent."""
+        with self.lock:
+            if self.reruns >= MAX_RERUNS:
+                return False
+            self.reruns += 1
+            return True
 
 
 @dataclass(frozen=True)
@@ -90,17 +107,34 @@ def read_run(model, params: dict, result, source: str) -> ResonanceCurve:
 
 
 def settle_run(model, params: dict, run: ResonanceCurve, result, constants: AutoConstants, raw: Path,
-               say: Callable[[str], None], ledger: Ledger, seed: Path | None = None) -> tuple[ResonanceCurve, int | None]:
+               say: Callable[[str], None], ledger: Ledger, seed: Path | None = None,
+               workers: int | None = None) -> tuple[ResonanceCurve, int | None]:
     """The run with every event confirmed or located by AUTO, rejected labels and
     unresolved changes attached; and the index of a reversal (the run is cut there), or None.
 
     `seed` is the solutions file whose label UZ1 is the run's starting orbit (a restart
-    before the run's first label)."""
+    before the run's first label).  The changes are independent: their re-runs go in
+    parallel, `workers` at a time (default RERUN_WORKERS); each re-run's name says which
+    change and round it is (``sweep.r3`` the third change, ``sweep.r3.1`` a deeper round
+    of its first inner change), whatever order they finish in."""
     account = account_run(run)
     events, rejected, unresolved = list(account.events), list(account.rejected), []
     labels = _labels(result.s)
-    for change in account.pending:
-        found = _relocate(model, params, run, change, result.name, constants, result.s, labels, raw, say, ledger, seed, 1)
+    base = result.name.split(".r")[0]
+
+    def one(k_change):
+        k, change = k_change
+        return _relocate(model, params, run, change, result.name, f"{base}.r{k}", constants, result.s, labels, raw,
+                         say, ledger, seed, 1)
+
+    jobs = list(enumerate(account.pending, start=1))
+    n = min(workers or RERUN_WORKERS, len(jobs))
+    if n > 1:
+        with ThreadPoolExecutor(max_workers=n) as pool:      # each job waits on its own AUTO process
+            results = list(pool.map(one, jobs))
+    else:
+        results = [one(job) for job in jobs]
+    for change, found in zip(account.pending, results):
         # located events lie between the bracket's two orbits of this run
         events += [replace(e, index=change.lo, between=True) for e in found.events]
         rejected += found.rejected
@@ -123,9 +157,9 @@ def _labels(solutions: Path) -> list[tuple[int, int]]:
         return []
 
 
-def _relocate(model, params: dict, run: ResonanceCurve, change: Change, run_name: str, constants: AutoConstants,
-              solutions: Path, labels: list, raw: Path, say, ledger: Ledger, seed: Path | None,
-              depth: int) -> Found:
+def _relocate(model, params: dict, run: ResonanceCurve, change: Change, run_name: str, tag: str,
+              constants: AutoConstants, solutions: Path, labels: list, raw: Path, say, ledger: Ledger,
+              seed: Path | None, depth: int) -> Found:
     """Re-run the stretch of `change` with smaller steps; recurse into what is still pending."""
     (v0, v1), (a0, a1) = change.bracket(run)
     what = change.label.type + " pair" if change.kind == "pair" else change.kind
@@ -135,7 +169,7 @@ def _relocate(model, params: dict, run: ResonanceCurve, change: Change, run_name
         return Found([], [], [Unresolved(change.kind if change.kind != "pair" else change.label.type, (v0, v1),
                                          (a0, a1), change.counts_before, change.counts_after, run_name, reason)])
 
-    if ledger.reruns >= MAX_RERUNS:
+    if not ledger.take_rerun():
         return unresolved(f"the curve's budget of {MAX_RERUNS} re-runs is spent")
     before = [(p, lab) for p, lab in labels if p <= int(run.point[change.lo])]
     if before:
@@ -149,8 +183,6 @@ def _relocate(model, params: dict, run: ResonanceCurve, change: Change, run_name
     nmx = int((change.hi - start + 1) * REFINE_FACTOR * STEP_MARGIN) + EXTRA_STEPS
     c = constants.with_(IRS=lab, DS=sign * dsmax, DSMAX=dsmax, DSMIN=min(constants.DSMIN, dsmax / 100),
                         NMX=nmx, NPR=1, NTST=max(REFINE_NTST, int(constants.settings.get("NTST", 0))))
-    ledger.reruns += 1
-    tag = f"{run_name.split('.r')[0]}.r{ledger.reruns}"
     say(f"[{model.name}] {what} between V = {v0:.6g} and {v1:.6g} without an AUTO label: re-run {tag} "
         f"from label {lab} with DSMAX = {dsmax:.3g}, at most {nmx} steps")
     try:
@@ -168,7 +200,7 @@ def _relocate(model, params: dict, run: ResonanceCurve, change: Change, run_name
     rejected = [r for r in account.rejected if j0 <= _index_of(sub, r) <= j1]
     found = Found(events, rejected, [])
     sub_labels = _labels(result.s)
-    for inner in account.pending:
+    for k, inner in enumerate(account.pending, start=1):
         if not (j0 <= inner.lo and inner.hi <= j1):
             continue
         if depth >= REFINE_DEPTH:
@@ -181,7 +213,8 @@ def _relocate(model, params: dict, run: ResonanceCurve, change: Change, run_name
             found.unresolved.append(Unresolved(kind, (w0, w1), (b0, b1), inner.counts_before, inner.counts_after,
                                                tag, reason))
             continue
-        deeper = _relocate(model, params, sub, inner, tag, c, result.s, sub_labels, raw, say, ledger, None, depth + 1)
+        deeper = _relocate(model, params, sub, inner, tag, f"{tag}.{k}", c, result.s, sub_labels, raw, say, ledger,
+                           None, depth + 1)
         found.events.extend(deeper.events)
         found.rejected.extend(deeper.rejected)
         found.unresolved.extend(deeper.unresolved)

@@ -11,7 +11,8 @@ PACKAGE = Path(__file__).resolve().parent.parent / "flexmech_auto"
 
 # layer -> package layers it may import (besides itself)
 ALLOWED = {
-    "mechanisms": set(),
+    "parameters": set(),
+    "mechanisms": {"parameters"},
     "eom": {"mechanisms"},
     "codegen": {"eom", "mechanisms"},
     "runner": set(),
@@ -24,7 +25,7 @@ ALLOWED = {
     "atomic": set(),
     "relocation": {"codegen", "runner", "fortfiles", "analysis", "atomic"},
     "pipeline": {"mechanisms", "eom", "codegen", "runner", "fortfiles", "analysis", "physical", "reference",
-                 "atomic", "relocation"},
+                 "atomic", "relocation", "parameters"},
     "cli": {"mechanisms", "eom", "codegen", "runner", "fortfiles", "analysis", "physical",
             "plotting", "pipeline", "reference", "__init__", "atomic", "relocation"},
     "__init__": {"runner", "fortfiles", "mechanisms", "eom", "codegen", "analysis", "pipeline"},

@@ -16,10 +16,22 @@ class EventComparison:
     computed_V: float | None     # None: the curve has no such event
 
     @property
+    def error(self) -> float | None:
+        """computed_V - paper V (signed); None without a computed event."""
+        if self.computed_V is None:
+            return None
+        return self.computed_V - self.paper.V
+
+    @property
     def relative_error(self) -> float | None:
         if self.computed_V is None:
             return None
         return abs(self.computed_V - self.paper.V) / abs(self.paper.V)
+
+    def rounds_to_paper(self, margin: float = 0.0) -> bool:
+        """Whether the computed speed rounds to the printed one: |error| <= half a unit in
+        the paper's last printed digit (+ `margin`, the computation's own uncertainty)."""
+        return self.error is not None and abs(self.error) <= self.paper.rounding_tol + margin
 
 
 def compare_with_paper(curve: ResonanceCurve, paper_events) -> list[EventComparison]:

@@ -16,6 +16,7 @@ from typing import Mapping
 import sympy as sp
 
 from .layout import ModelLayout, make_layout
+from .spec import ModelSpec  # noqa: F401  (re-exported: the catalog's and the tests' name for it)
 from .printer import AutoCCodePrinter, c_identifier
 
 GENERATOR_VERSION = "0.1.0"
@@ -25,32 +26,6 @@ CRANK_ANGLE = "crank_angle"
 
 def _template(name: str) -> str:
     return resources.files(__package__).joinpath("templates").joinpath(name).read_text()
-
-
-@dataclass(frozen=True)
-class ModelSpec:
-    """What the C file needs besides the equations: its name, origin and start point.
-
-    Attributes
-    ----------
-    name : str
-        Model (and file) name, e.g. ``slider_crank``.
-    origin : str
-        The call that builds the mechanism, for the header.
-    start : mapping name -> value
-        Parameter values of STPNT that differ from the defaults (the homotopy start,
-        e.g. ``{"R1": 0.0}`` where gamma = 0 is an exact periodic orbit).
-    start_note : str
-        One line saying why STPNT's state is an exact solution.
-    description : str
-        One paragraph on the model, for the file's top comment.
-    """
-
-    name: str
-    origin: str
-    start: Mapping[str, float]
-    start_note: str
-    description: str
 
 
 def layout_of(eom) -> ModelLayout:

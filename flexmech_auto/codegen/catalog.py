@@ -6,23 +6,36 @@ model directory `auto_models/NAME/` is generated from exactly this.
 
 from __future__ import annotations
 
+import importlib
 from dataclasses import dataclass
 from typing import Callable
 
-from ..mechanisms.four_bar import four_bar
-from ..mechanisms.slider_crank import slider_crank
-from .auto_c import ModelSpec
+from .spec import ModelSpec
 
 
 @dataclass(frozen=True)
 class CatalogEntry:
-    """How to build one model: the mechanism factory (with its arguments) and the C spec."""
+    """How to build one model: the mechanism factory (with its arguments) and the C spec.
 
-    build: Callable
+    `factory` names the factory as ``module:function``; it is imported only when the
+    mechanism is built (`build`), so that reading the catalog needs no SymPy."""
+
+    factory: str
     kwargs: dict
     spec: ModelSpec
     homotopy: str            # parameter continued from its trivial value to the requested one
     continuation: str        # parameter swept on resonance curves (the crank speed V)
+
+    @property
+    def build(self) -> Callable:
+        """The mechanism factory (imports its module, and SymPy with it)."""
+        module, function = self.factory.split(":")
+        return getattr(importlib.import_module(module), function)
+
+    @property
+    def recipe(self) -> str:
+        """The call that builds the mechanism, e.g. ``...slider_crank:slider_crank(n_modes=1)``."""
+        return self.spec.origin
 
 
 _SLIDER_CRANK_DESCRIPTION = """\
@@ -49,22 +62,26 @@ _START = {"R1": 0.0, "V": 0.1}
 _HOMOTOPY_NOTE = "\n * a homotopy in R1 carries it to the requested crank length."
 
 
-def _entry(name: str, build: Callable, kwargs: dict, start_note: str, description: str) -> CatalogEntry:
+_SLIDER_CRANK = "flexmech_auto.mechanisms.slider_crank:slider_crank"
+_FOUR_BAR = "flexmech_auto.mechanisms.four_bar:four_bar"
+
+
+def _entry(name: str, factory: str, kwargs: dict, start_note: str, description: str) -> CatalogEntry:
     call = ", ".join(f"{k}={v!r}" for k, v in kwargs.items())
-    origin = f"{build.__module__}:{build.__name__}({call})"
+    origin = f"{factory}({call})"
     spec = ModelSpec(name=name, origin=origin, start=dict(_START), start_note=start_note + _HOMOTOPY_NOTE,
                      description=description)
-    return CatalogEntry(build=build, kwargs=kwargs, spec=spec, homotopy="R1", continuation="V")
+    return CatalogEntry(factory=factory, kwargs=kwargs, spec=spec, homotopy="R1", continuation="V")
 
 
 def _entries() -> dict[str, CatalogEntry]:
     entries = {
         "slider_crank": _entry(
-            "slider_crank", slider_crank, {"n_modes": 1},
+            "slider_crank", _SLIDER_CRANK, {"n_modes": 1},
             "gamma = 0 is an exact periodic orbit at R1 = 0 (the crank does not move the rod);",
             _SLIDER_CRANK_DESCRIPTION),
         "slider_crank_2mode": _entry(
-            "slider_crank_2mode", slider_crank, {"n_modes": 2},
+            "slider_crank_2mode", _SLIDER_CRANK, {"n_modes": 2},
             "gamma1 = gamma2 = 0 is an exact periodic orbit at R1 = 0;",
             _SLIDER_CRANK_DESCRIPTION.replace("one bending mode\ngamma = q1/L (eq. 22)",
                                               "two bending modes\ngamma1, gamma2 (eq. 22 extended to sin(2 pi x/L))")),
@@ -82,7 +99,7 @@ def _entries() -> dict[str, CatalogEntry]:
         kwargs = {"n_modes": 1, "direction": 1, "branch": "open", **change}
         description = _FOUR_BAR_DESCRIPTION.replace(old_words, new_words) if old_words else _FOUR_BAR_DESCRIPTION
         entries["four_bar" + suffix] = _entry(
-            "four_bar" + suffix, four_bar, kwargs,
+            "four_bar" + suffix, _FOUR_BAR, kwargs,
             "gamma = 0 with the linkage at rest is an exact periodic orbit at R1 = 0;", description)
     return entries
 

@@ -23,17 +23,11 @@ from dataclasses import dataclass, field
 from typing import Mapping
 
 import sympy as sp
+
+from ..parameters import ParameterRange, ParameterTable
 from sympy.simplify.fu import TR8, TRpower
 
 __all__ = ["Parameter", "Mechanism", "frame_velocity", "integrate_over_span"]
-
-
-def _format_bound(value: float) -> str:
-    if value == math.inf:
-        return "inf"
-    if value == -math.inf:
-        return "-inf"
-    return f"{float(value):g}"
 
 
 @dataclass(frozen=True)
@@ -95,23 +89,19 @@ class Parameter:
             )
 
     @property
+    def range(self) -> ParameterRange:
+        """The same parameter without its symbol (`flexmech_auto.parameters`)."""
+        return ParameterRange(self.name, self.default, self.description, self.meaning, self.lower, self.upper,
+                              self.lower_inclusive, self.upper_inclusive)
+
+    @property
     def range_text(self) -> str:
         """The valid range in interval notation, e.g. ``'[0, 1)'`` or ``'(-inf, inf)'``."""
-        left = "[" if self.lower_inclusive else "("
-        right = "]" if self.upper_inclusive else ")"
-        return f"{left}{_format_bound(self.lower)}, {_format_bound(self.upper)}{right}"
+        return self.range.range_text
 
     def contains(self, value: float) -> bool:
         """True if `value` is a finite real number inside the valid range."""
-        try:
-            x = float(value)
-        except (TypeError, ValueError):
-            return False
-        if not math.isfinite(x):
-            return False
-        above = x >= self.lower if self.lower_inclusive else x > self.lower
-        below = x <= self.upper if self.upper_inclusive else x < self.upper
-        return above and below
+        return self.range.contains(value)
 
     def check(self, value: float) -> float:
         """Return `value` as a float, or raise if it is outside the valid range.
@@ -121,12 +111,7 @@ class Parameter:
         ValueError
             Naming the parameter, its meaning and its valid range.
         """
-        if not self.contains(value):
-            raise ValueError(
-                f"parameter {self.name} ({self.meaning}) = {value!r} is outside its valid "
-                f"range {self.name} in {self.range_text}"
-            )
-        return float(value)
+        return self.range.check(value)
 
 
 @dataclass(frozen=True)
@@ -281,6 +266,14 @@ class Mechanism:
         raise ValueError(f"unknown parameter {name!r} for mechanism {self.name}; "
                          f"known parameters: {', '.join(self.parameter_names)}")
 
+    # Name of the geometric check of `flexmech_auto.parameters.GEOMETRY_CHECKS` its
+    # parameters must pass, if any (a subclass sets it).
+    GEOMETRY = None
+
+    def parameter_table(self) -> ParameterTable:
+        """The parameters as plain data (no SymPy), with the mechanism's geometric check."""
+        return ParameterTable(self.name, tuple(p.range for p in self.parameters), self.GEOMETRY)
+
     def validate(self, values: Mapping[str, float]) -> dict[str, float]:
         """Check parameter values and complete them with the defaults.
 
@@ -297,19 +290,11 @@ class Mechanism:
         Raises
         ------
         ValueError
-            For an unknown name (listing the known names) or a value outside its range
-            (naming the parameter and the range).
+            For an unknown name (listing the known names), a value outside its range
+            (naming the parameter and the range), or parameters the mechanism's geometric
+            check rejects.
         """
-        unknown = [k for k in values if k not in self.parameter_names]
-        if unknown:
-            raise ValueError(f"unknown parameter(s) {', '.join(map(repr, unknown))} for "
-                             f"mechanism {self.name}; known parameters: "
-                             f"{', '.join(self.parameter_names)}")
-        resolved = self.defaults
-        for p in self.parameters:
-            if p.name in values:
-                resolved[p.name] = p.check(values[p.name])
-        return resolved
+        return self.parameter_table().validate(values)
 
 
 # -- helpers used by mechanism definitions ----------------------------------------------

@@ -11,6 +11,7 @@ from typing import Mapping
 
 import sympy as sp
 
+from ..parameters import GRASHOF_TOL, check_four_bar  # noqa: F401  (re-exported)
 from .base import Mechanism, Parameter, frame_velocity, integrate_over_span
 # Shared with the slider-crank: the modal coordinate names and the energy tidying.
 from .slider_crank import _modal_names, _tidy_energy
@@ -19,100 +20,12 @@ __all__ = ["four_bar", "check_four_bar", "FourBarMechanism", "MODULE_ORIGIN", "B
 
 MODULE_ORIGIN = "flexmech_auto.mechanisms.four_bar"
 BRANCHES = ("open", "crossed")
-# Relative tolerance below which s + l and p + q count as equal (a change-point linkage).
-GRASHOF_TOL = 1e-12
-
-
-def check_four_bar(R1: float, R3: float, R4: float) -> None:
-    """Reject a four-bar whose crank cannot turn fully, or that cannot assemble at all.
-
-    Lengths are over the coupler length ``L``: crank ``a1 = R1``, coupler ``L = 1``,
-    follower ``a3 = R3``, ground ``a4 = R4``.  With ``s, l`` the shortest and longest
-    links and ``p, q`` the other two, the linkage
-
-    * assembles (somewhere) only if ``l < s + p + q``;
-    * is a Grashof crank-rocker, its crank turning fully while the follower rocks, only
-      if the crank is a shortest link and ``s + l < p + q`` (Grashof's criterion, e.g.
-      Norton, *Design of Machinery*, section 2.12).
-
-    Equality ``s + l = p + q`` (a change-point linkage) is rejected too: there all four
-    links line up once per turn, the loop-closure Jacobian is singular and the two
-    assembly branches meet.  Under these conditions the triangle A-B-O4 never
-    degenerates (``|1 - R3| < |O4 - A| < 1 + R3`` for every crank angle), so the rigid
-    assembly of `four_bar` is smooth over a full turn.
-
-    Parameters
-    ----------
-    R1, R3, R4 : float
-        Crank, follower and ground lengths over the coupler length.
-
-    Raises
-    ------
-    ValueError
-        Naming the four lengths and the condition they violate.
-
-    Examples
-    --------
-    >>> check_four_bar(0.04, 0.7, 0.9)
-    >>> check_four_bar(0.65, 0.7, 0.9)
-    Traceback (most recent call last):
-    ...
-    ValueError: four-bar a1 = R1 = 0.65, L = 1, a3 = R3 = 0.7, a4 = R4 = 0.9 (lengths / L): \
-the crank cannot turn fully: Grashof's crank-rocker condition s + l < p + q fails, \
-s + l = a1 + L = 1.65 > p + q = a3 + a4 = 1.6
-    """
-    lengths = {"a1": R1, "L": 1.0, "a3": R3, "a4": R4}
-    where = (f"four-bar a1 = R1 = {R1:g}, L = 1, a3 = R3 = {R3:g}, a4 = R4 = {R4:g} "
-             "(lengths / L)")
-    for name, value in lengths.items():
-        try:
-            ok = math.isfinite(float(value)) and float(value) > 0
-        except (TypeError, ValueError):
-            ok = False
-        if not ok:
-            raise ValueError(f"{where}: link {name} = {value!r} must be a finite length > 0")
-    # Sort by length; ties keep the order a1, L, a3, a4 (so the crank counts as shortest
-    # when it ties, which Grashof's strict inequality then settles).
-    order = sorted(lengths, key=lambda k: float(lengths[k]))
-    s, p, q, l = (float(lengths[k]) for k in order)
-    if l >= s + p + q:
-        others = " + ".join(order[:3])
-        raise ValueError(f"{where}: the linkage cannot assemble at any crank angle: the "
-                         f"longest link {order[3]} = {l:g} is not shorter than the sum of "
-                         f"the other three {others} = {s + p + q:g}")
-    shorter = [k for k in order if float(lengths[k]) < float(R1)]
-    if shorter:
-        raise ValueError(f"{where}: the crank cannot turn fully: a Grashof crank-rocker "
-                         f"needs the crank a1 to be the shortest link, but "
-                         + ", ".join(f"{k} = {float(lengths[k]):g}" for k in shorter)
-                         + f" < a1 = {float(R1):g}")
-    sl = f"{order[0]} + {order[3]}"
-    pq = f"{order[1]} + {order[2]}"
-    if abs((s + l) - (p + q)) <= GRASHOF_TOL * (p + q):
-        raise ValueError(f"{where}: change-point linkage, s + l = {sl} = {s + l:g} equals "
-                         f"p + q = {pq} = {p + q:g}: all links line up once per turn, where "
-                         "the loop closure is singular and the assembly branches meet")
-    if s + l > p + q:
-        raise ValueError(f"{where}: the crank cannot turn fully: Grashof's crank-rocker "
-                         f"condition s + l < p + q fails, s + l = {sl} = {s + l:g} > "
-                         f"p + q = {pq} = {p + q:g}")
 
 
 class FourBarMechanism(Mechanism):
     """A `Mechanism` whose `validate` also checks the link lengths (`check_four_bar`)."""
 
-    def validate(self, values: Mapping[str, float]) -> dict[str, float]:
-        """Check parameter ranges (`Mechanism.validate`), then the linkage geometry.
-
-        Raises
-        ------
-        ValueError
-            As `Mechanism.validate`, or from `check_four_bar` for a crank that cannot
-            turn fully or a linkage that cannot assemble.
-        """
-        resolved = super().validate(values)
-        check_four_bar(resolved["R1"], resolved["R3"], resolved["R4"])
-        return resolved
+    GEOMETRY = "four_bar"
 
 
 def four_bar(n_modes: int = 1, direction: int = 1, branch: str = "open") -> Mechanism:
