@@ -46,8 +46,8 @@ REFINE_DEPTH = 3
 # Steps a re-run may take: REFINE_FACTOR times the sweep's steps from the restart orbit
 # to the far end of the bracket, times this margin (AUTO may shorten its steps further
 # near a sharp fold), plus a few to pass the bracket.
-STEP_MARGIN = 1.5
-EXTRA_STEPS = 8
+STEP_MARGIN = 1.2
+EXTRA_STEPS = 4
 # At most this many re-runs for one curve (a stretch where the curve zig-zags at the
 # scale of the steps could otherwise ask for many): the rest is reported unresolved.
 MAX_RERUNS = 60
