@@ -1,8 +1,11 @@
-"""Tests of the hand-written C support library csrc/ (fm_linalg.c, fm_newton.c).
+"""Tests of the hand-written C support library csrc/ (fm_linalg.c, fm_newton.c,
+fm_partition.c: every file that generated models link, flexmech_auto.pipeline.CSRC_SOURCES).
 
 The library is compiled into a shared object in a temporary directory and called through
-ctypes; numbers are compared with numpy.linalg.solve, scipy.optimize.root and the
-closed-form slider-crank loop closure.  Skipped, with a message, when no C compiler is found.
+ctypes; numbers are compared with numpy.linalg.solve, scipy.optimize.root, the
+closed-form slider-crank loop closure and the partitioning formulas of Beale & Lee (1996)
+section 3 written out in numpy.  Skipped, with a message, when no C compiler is found
+(nothing of the project builds without one); every other build failure fails.
 """
 
 import ctypes
@@ -17,7 +20,7 @@ import pytest
 
 REPO = Path(__file__).resolve().parent.parent
 CSRC = REPO / "csrc"
-LIB_SOURCES = (CSRC / "fm_linalg.c", CSRC / "fm_newton.c")
+LIB_SOURCES = (CSRC / "fm_linalg.c", CSRC / "fm_newton.c", CSRC / "fm_partition.c")
 HARNESS = Path(__file__).resolve().parent / "csrc_harness.c"
 
 # Status codes, as in csrc/fm_support.h.
@@ -35,6 +38,18 @@ c_double_p = ctypes.POINTER(ctypes.c_double)
 c_int_p = ctypes.POINTER(ctypes.c_int)
 CONSTRAINT_FN = ctypes.CFUNCTYPE(None, ctypes.c_int, c_double_p, ctypes.c_void_p,
                                  c_double_p, c_double_p)
+# fm_support.h: fm_dpsi_fn(cfg, tq, tu, dpsi) and fm_dsys_fn(cfg, tq, tu, tqd, dA, db).
+DPSI_FN = ctypes.CFUNCTYPE(None, ctypes.c_void_p, c_double_p, ctypes.c_double, c_double_p)
+DSYS_FN = ctypes.CFUNCTYPE(None, ctypes.c_void_p, c_double_p, ctypes.c_double, c_double_p,
+                           c_double_p, c_double_p)
+
+
+class FmPartition(ctypes.Structure):
+    """Mirror of fm_support.h's FmPartition."""
+    _fields_ = [("n_q", ctypes.c_int), ("n_indep", ctypes.c_int), ("m", ctypes.c_int),
+                ("Phi_q", c_double_p), ("Phi_u", c_double_p),
+                ("J", c_double_p), ("ipiv_J", c_int_p),
+                ("A", c_double_p), ("ipiv_A", c_int_p)]
 
 
 def find_c_compiler():
@@ -82,6 +97,14 @@ def lib(cc, tmp_path_factory):
                                                ctypes.c_double, c_double_p, c_int_p,
                                                c_double_p)
     so.harness_slider_crank_newton.restype = ctypes.c_int
+    part_p = ctypes.POINTER(FmPartition)
+    so.fm_dependent_velocities.argtypes = (part_p, c_double_p)
+    so.fm_dependent_velocities.restype = ctypes.c_int
+    so.fm_augment_constraints.argtypes = (part_p, c_double_p)
+    so.fm_augment_constraints.restype = None
+    so.fm_partition_tangent.argtypes = (part_p, c_double_p, DPSI_FN, DSYS_FN, ctypes.c_void_p,
+                                        c_double_p, c_double_p, ctypes.c_double, c_double_p, c_double_p)
+    so.fm_partition_tangent.restype = None
     return so
 
 
@@ -112,6 +135,13 @@ def well_conditioned(rng, n):
 
 
 # ----------------------------------------------------------------------------- build
+
+
+def test_library_sources_are_the_ones_models_link():
+    from flexmech_auto.pipeline import CSRC_SOURCES
+
+    assert sorted(p.name for p in LIB_SOURCES) == sorted(CSRC_SOURCES)
+    assert sorted(p.name for p in CSRC.glob("*.c")) == sorted(CSRC_SOURCES)
 
 
 def test_csrc_compiles_warning_free_as_pedantic_c99(cc, tmp_path):
@@ -407,6 +437,153 @@ def test_constraint_newton_with_a_python_callback_solves_a_coupled_system(lib):
     assert np.max(np.abs(residual(x))) <= FM_NEWTON_TOL
 
 
+# ------------------------------------------------------- partitioning (fm_partition.c)
+# Sizes as the four-bar's (3 coordinates: gamma, phi2, phi3; 1 independent; 2 constraints)
+# and a larger case; Phi_q random with a well-conditioned dependent block.
+
+PARTITION_SIZES = [(3, 1, 2), (5, 2, 3), (4, 4, 0)]
+
+
+class Partition:
+    """An FmPartition with numpy-owned arrays (kept alive as attributes)."""
+
+    def __init__(self, rng, n_q, n_indep, m):
+        self.n_q, self.n_indep, self.m = n_q, n_indep, m
+        self.Phi_q = rng.standard_normal((m, n_q))
+        if m:
+            self.Phi_q[:, n_indep:] = well_conditioned(rng, m)
+        self.Phi_u = rng.standard_normal(m)
+        self.J = np.full(max(m * m, 1), np.nan)
+        self.ipiv_J = np.zeros(max(m, 1), dtype=np.intc)
+        na = n_q + m
+        self.A = np.full(na * na, np.nan)
+        self.ipiv_A = np.zeros(na, dtype=np.intc)
+        self.struct = FmPartition(n_q, n_indep, m, ptr(self.Phi_q), ptr(self.Phi_u), ptr(self.J),
+                                  ptr(self.ipiv_J, ctypes.c_int), ptr(self.A), ptr(self.ipiv_A, ctypes.c_int))
+
+    def dependent_block(self):
+        return self.Phi_q[:, self.n_indep:]
+
+
+@pytest.mark.parametrize("sizes", PARTITION_SIZES, ids=str)
+def test_dependent_velocities_solve_the_velocity_constraints(lib, sizes):
+    # Step 1b (sec. 3): J qd_dep = -(Phi_u + Phi_q[:, indep] qd_indep), J = Phi_q[:, dep];
+    # against numpy to 1e-12 (cond(J) <= 2); J is left as its LU factors.
+    n_q, n_indep, m = sizes
+    rng = np.random.default_rng(100 + n_q)
+    p = Partition(rng, n_q, n_indep, m)
+    qd = np.r_[rng.standard_normal(n_indep), np.full(m, np.nan)]
+    assert lib.fm_dependent_velocities(ctypes.byref(p.struct), ptr(qd)) == FM_OK
+    if m == 0:
+        return
+    want = np.linalg.solve(p.dependent_block(), -(p.Phi_u + p.Phi_q[:, :n_indep] @ qd[:n_indep]))
+    assert scaled_error(qd[n_indep:], want, rtol=1e-12) < 1
+    # the residual of the velocity constraint Phi_q qd + Phi_u = 0 itself
+    assert np.max(np.abs(p.Phi_q @ qd + p.Phi_u)) <= 1e-13
+    # J now holds LU factors that fm_lu_solve can use for another right-hand side
+    b = rng.standard_normal(m)
+    x = b.copy()
+    lib.fm_lu_solve(m, ptr(p.J), ptr(p.ipiv_J, ctypes.c_int), ptr(x))
+    assert scaled_error(x, np.linalg.solve(p.dependent_block(), b), rtol=1e-12) < 1
+
+
+def test_dependent_velocities_report_a_dead_point_as_singular(lib):
+    # Two dependent columns equal: the dependent coordinates are not determined.
+    p = Partition(np.random.default_rng(5), 3, 1, 2)
+    p.Phi_q[:, 2] = p.Phi_q[:, 1]
+    qd = np.array([0.3, 0.0, 0.0])
+    assert lib.fm_dependent_velocities(ctypes.byref(p.struct), ptr(qd)) == FM_SINGULAR
+
+
+@pytest.mark.parametrize("sizes", PARTITION_SIZES, ids=str)
+def test_augment_constraints_writes_exactly_the_constraint_blocks_of_eq_14(lib, sizes):
+    # [ M  -Phi_q^T ; Phi_q  0 ]: the two off-diagonal blocks are written, the caller's M
+    # block and the zero block are left as they were (sentinels here).
+    n_q, n_indep, m = sizes
+    p = Partition(np.random.default_rng(200 + n_q), n_q, n_indep, m)
+    na = n_q + m
+    sentinel = np.arange(na * na, dtype=float).reshape(na, na) + 0.25
+    p.A[:] = sentinel.ravel()
+    lib.fm_augment_constraints(ctypes.byref(p.struct), ptr(p.A))
+    A = p.A.reshape(na, na)
+    assert np.array_equal(A[n_q:, :n_q], p.Phi_q)
+    assert np.array_equal(A[:n_q, n_q:], -p.Phi_q.T)
+    assert np.array_equal(A[:n_q, :n_q], sentinel[:n_q, :n_q])
+    assert np.array_equal(A[n_q:, n_q:], sentinel[n_q:, n_q:])
+
+
+@pytest.mark.parametrize("sizes", PARTITION_SIZES, ids=str)
+@pytest.mark.parametrize("direction", ["q_indep", "qd_indep", "u"])
+def test_partition_tangent_matches_the_formulas_of_section_3(lib, sizes, direction):
+    # Derivative of z = (q'', Lambda) along one direction of (q_indep, q_indep', u), with
+    # linear stand-ins for the model's directional derivatives:
+    #   dpsi(tq, tu) = P tq + p_u tu,   dA(tq, tu, tqd) = sum_k tq_k G_k + tu G_u,
+    #   db(tq, tu, tqd) = B tq + C tqd + b_u tu.
+    # Expected (fm_partition.c):
+    #   tq_dep  = -J^-1 (Phi_q,indep tq_indep + Phi_u tu)
+    #   tqd_dep = -J^-1 (dpsi(tq, tu) + Phi_q,indep tqd_indep)
+    #   dz      =  A^-1 (db - dA z),
+    # against numpy to 1e-12 normwise (J and A well conditioned).
+    n_q, n_indep, m = sizes
+    rng = np.random.default_rng(300 + 10 * n_q + len(direction))
+    p = Partition(rng, n_q, n_indep, m)
+    na = n_q + m
+    qd = np.r_[rng.standard_normal(n_indep), np.zeros(m)]
+    assert lib.fm_dependent_velocities(ctypes.byref(p.struct), ptr(qd)) == FM_OK
+    A = well_conditioned(rng, na)
+    A_lu = A.copy()
+    assert lib.fm_lu_factor(na, ptr(A_lu), ptr(p.ipiv_A, ctypes.c_int)) == FM_OK
+    p.A[:] = A_lu.ravel()
+    P, p_u = rng.standard_normal((m, n_q)), rng.standard_normal(m)
+    G, G_u = rng.standard_normal((n_q, na, na)), rng.standard_normal((na, na))
+    B, C, b_u = rng.standard_normal((na, n_q)), rng.standard_normal((na, n_q)), rng.standard_normal(na)
+    seen = {}
+
+    def dpsi(cfg, tq, tu, out):
+        v = np.ctypeslib.as_array(tq, (n_q,)).copy()
+        seen["tq"] = v
+        r = P @ v + p_u * tu
+        for i in range(m):
+            out[i] = r[i]
+
+    def dsys(cfg, tq, tu, tqd, dA, db):
+        v = np.ctypeslib.as_array(tq, (n_q,)).copy()
+        w = np.ctypeslib.as_array(tqd, (n_q,)).copy()
+        seen["tqd"] = w
+        assert np.all(np.ctypeslib.as_array(dA, (na * na,)) == 0.0)    # zeroed for the callee
+        dA_m = np.tensordot(v, G, axes=1) + tu * G_u
+        r = B @ v + C @ w + b_u * tu
+        for k in range(na * na):
+            dA[k] = dA_m.flat[k]
+        for k in range(na):
+            db[k] = r[k]
+
+    tq, tqd, tu = np.zeros(n_q), np.zeros(n_q), 0.0
+    if direction == "q_indep":
+        tq[n_indep - 1] = 1.0
+    elif direction == "qd_indep":
+        tqd[n_indep - 1] = 1.0
+    else:
+        tu = 1.0
+    tq_in, tqd_in = tq.copy(), tqd.copy()
+    z = rng.standard_normal(na)
+    dz = np.full(na, np.nan)
+    work = np.full(m + na * na, np.nan)
+    dpsi_c, dsys_c = DPSI_FN(dpsi), DSYS_FN(dsys)
+    lib.fm_partition_tangent(ctypes.byref(p.struct), ptr(z), dpsi_c, dsys_c, None,
+                             ptr(tq), ptr(tqd), tu, ptr(dz), ptr(work))
+
+    Jd, Pi = p.dependent_block(), p.Phi_q[:, :n_indep]
+    want_tq = np.r_[tq_in[:n_indep], -np.linalg.solve(Jd, Pi @ tq_in[:n_indep] + p.Phi_u * tu)] if m else tq_in
+    want_tqd_dep = -np.linalg.solve(Jd, P @ want_tq + p_u * tu + Pi @ tqd_in[:n_indep]) if m else np.zeros(0)
+    want_tqd = np.r_[tqd_in[:n_indep], want_tqd_dep]
+    want_dz = np.linalg.solve(A, B @ want_tq + C @ want_tqd + b_u * tu - (np.tensordot(want_tq, G, axes=1) + tu * G_u) @ z)
+    assert scaled_error(tq, want_tq, rtol=1e-12) < 1
+    assert scaled_error(tqd, want_tqd, rtol=1e-12) < 1
+    assert np.array_equal(seen["tq"], tq) and np.array_equal(seen["tqd"], tqd)   # completed before the calls
+    assert scaled_error(dz, want_dz, rtol=1e-12) < 1
+
+
 # --------------------------------------------------------------- failure reporting
 
 REPORT_LINE = ("flexmech: constraint Newton did not converge (mechanism cannot assemble) "
@@ -424,13 +601,10 @@ def test_report_failure_prints_one_line_however_often_it_is_called(cc, tmp_path)
 
 def test_report_failure_prints_one_line_from_eight_threads(cc, tmp_path):
     # AUTO calls FUNC from OpenMP threads: 8 threads x 100 calls must still give one line.
+    # A compile failure here fails the test (AUTO itself needs threads: it is built with OpenMP).
     exe = tmp_path / "report_threads"
-    try:
-        compile_c(cc, (*LIB_SOURCES, HARNESS), exe,
-                  ("-DFM_HARNESS_MAIN", "-DFM_HARNESS_THREADS", "-D_POSIX_C_SOURCE=200809L",
-                   "-pthread"))
-    except AssertionError as err:
-        pytest.skip(f"pthreads unavailable: {err}")
+    compile_c(cc, (*LIB_SOURCES, HARNESS), exe,
+              ("-DFM_HARNESS_MAIN", "-DFM_HARNESS_THREADS", "-D_POSIX_C_SOURCE=200809L", "-pthread"))
     proc = subprocess.run([str(exe)], capture_output=True, text=True, timeout=30)
     assert proc.returncode == 0
     assert proc.stderr.splitlines() == [REPORT_LINE]
