@@ -2,8 +2,14 @@
 every number the paper reports, computed end to end (energies -> generated C -> AUTO ->
 parsed curves), and the Floquet multipliers against an independent monodromy matrix.
 
-Tolerances: 1e-3 relative on each bifurcation speed (the paper prints 4 digits; source
-named in flexmech_auto.reference next to each number); 1e-4 absolute on multipliers.
+Tolerances:
+  * each bifurcation speed: half a unit in the paper's last printed digit, 0.5e-4 (the text
+    prints four decimals; source of each number in flexmech_auto.reference), plus
+    COMPUTATION_MARGIN.  Measured errors, computed - printed: +0.5e-5 (0.8034), -0.9e-5
+    (1.0714), +3.2e-5 (0.7322), -1.9e-5 (0.4203), -0.6e-5 (0.3641), -2.7e-5 (0.4941),
+    -2.3e-5 (0.5785): at most 3.2e-5 absolute, 5.5e-5 relative, of both signs (the
+    paper's numbers are rounded, not truncated).
+  * multipliers: 1e-4 absolute against an independent monodromy matrix.
 """
 import json
 
@@ -12,29 +18,39 @@ import pytest
 from floquet_check import check_multipliers
 
 from flexmech_auto.analysis.paper import compare_with_paper
+from flexmech_auto.analysis.resonance import amplitudes_at
 from flexmech_auto.pipeline import compute_curve
 from flexmech_auto.reference import SLIDER_CRANK_M2, SLIDER_CRANK_M2_R1_015_ORDER
 
 pytestmark = [pytest.mark.auto, pytest.mark.slow]
 
 R1_CASES = (0.04, 0.08, 0.15, 0.2)
+V_MIN, V_MAX, AMP_MAX = 0.1, 1.35, 0.5
+
+# The computation's own uncertainty of an event speed: the same curves with NTST = 80,
+# DSMAX and DS 0.002 (a fifth), EPSL = EPSU = 1e-10, EPSS = 1e-8 move the seven events by
+# at most 5e-7 (R1 = 0.2, PD 0.5784768 -> 0.5784773); twice that.
+COMPUTATION_MARGIN = 1e-6
+# Paper sec. 4.1.1: "non-dimensional amplitudes beyond 0.15 will violate the assumptions of
+# small deformation"; every event the paper reports lies below it.
+SMALL_DEFORMATION = 0.15
 
 
 @pytest.fixture(scope="module")
 def curves(auto_install, tmp_path_factory):
     out = tmp_path_factory.mktemp("slider_crank")
     return {
-        R1: compute_curve("slider_crank", {"R1": R1, "M": 2.0, "mu1": 0.085, "F": 0.0}, 0.1, 1.35,
-                          out / f"R1_{R1:g}", install=auto_install, progress=None)
+        R1: compute_curve("slider_crank", {"R1": R1, "M": 2.0, "mu1": 0.085, "F": 0.0}, V_MIN, V_MAX,
+                          out / f"R1_{R1:g}", amp_max=AMP_MAX, install=auto_install, progress=None)
         for R1 in R1_CASES
     }
 
 
 @pytest.mark.parametrize("paper", SLIDER_CRANK_M2, ids=lambda p: f"R1={p.R1:g}-{p.type}{p.order}-{p.V}")
-def test_slider_crank_m2_bifurcation_speed_matches_paper(curves, paper):
+def test_slider_crank_m2_bifurcation_speed_rounds_to_the_papers_four_decimals(curves, paper):
     (row,) = compare_with_paper(curves[paper.R1], [paper])
     assert row.computed_V is not None, f"no {paper.type} #{paper.order} on the R1 = {paper.R1} curve"
-    assert row.relative_error < 1e-3, f"{paper.source}: computed {row.computed_V:.6f}"
+    assert row.rounds_to_paper(COMPUTATION_MARGIN), f"{paper.source}: computed {row.computed_V:.7f}"
 
 
 def test_slider_crank_m2_r1_015_events_come_in_the_papers_order(curves):
@@ -65,10 +81,19 @@ def test_slider_crank_curve_writes_csv_and_events_json(curves):
         assert (out / "raw" / name).stat().st_size > 0
 
 
-def test_slider_crank_amplitude_stays_in_range_and_curve_spans_speeds(curves):
-    for curve in curves.values():
-        assert np.all(curve.amplitude <= 0.5 + 1e-6)
-        assert curve.V.min() >= 0.1 - 1e-9 and curve.V.max() <= 1.35 + 1e-9
+def test_slider_crank_m2_curves_cover_every_speed_from_0_1_to_1_35_below_amplitude_0_5(curves):
+    # The sweeps stop at V = 0.1 and 1.35 and at AMPLITUDE = 0.5 (UZSTOP): no point lies
+    # outside, both speed ends are reached (none of the four curves meets the amplitude
+    # stop: measured largest amplitudes 0.257, 0.383, 0.466, 0.496), and every speed in
+    # between has an orbit on the curve, stable or not (no gap between pieces).  AUTO
+    # locates a UZSTOP point to EPSS = 1e-6 (c.slider_crank.2; measured within 5e-8).
+    grid = np.linspace(V_MIN, V_MAX, 126)[1:-1]    # every 0.01 between the ends (checked above)
+    for R1, curve in curves.items():
+        assert np.all(curve.amplitude <= AMP_MAX + 1e-6), R1
+        assert curve.V.min() >= V_MIN - 1e-6 and curve.V.max() <= V_MAX + 1e-6, R1
+        assert abs(curve.V.min() - V_MIN) <= 1e-6 and abs(curve.V.max() - V_MAX) <= 1e-6, (R1, curve.V.min(), curve.V.max())
+        gaps = [V for V in grid if len(amplitudes_at(curve, V, stable_only=False)) == 0]
+        assert not gaps, (R1, gaps)
 
 
 def test_slider_crank_floquet_multipliers_match_scipy_monodromy(curves, auto_install, tmp_path):
@@ -90,13 +115,26 @@ def test_slider_crank_second_mode_barely_moves_the_r1_004_events(curves, auto_in
         assert v1 != v2 and abs(v2 - v1) / v1 < 1e-3
 
 
+# Each LP has a non-trivial Floquet multiplier at +1 and each PD one at -1: AUTO's location
+# of every event against the multipliers it reports there (|z - 1| or |z + 1|).
+# Within the paper's small-deformation range (amplitude <= 0.15): the multipliers' own
+# accuracy, 1e-4 (AUTO's against a scipy monodromy matrix, floquet_check), plus fort.9's
+# print resolution of 1e-5 (six significant digits).  Measured: at most 9e-5 (R1 = 0.2,
+# PD 0.5785).
+CHECK_DISTANCE_TOL = 1.1e-4
+# Beyond it (large-amplitude folds and flips, none reported by the paper) the multiplier
+# runs through +1 or -1 so steeply that NTST = 40 places it up to 5.1e-3 off (R1 = 0.2, fold
+# at V = 0.3041, amplitude 0.49; 1.5e-4, 1.6e-4 and 9.6e-4 at the others; with NTST = 80
+# all of them are below 3.3e-4).  The bound is that measurement, not a derived one: 6e-3.
+# (The pipeline itself rejects labels farther than 1e-2, so 1e-2 could not fail.)
+CHECK_DISTANCE_TOL_LARGE = 6e-3
+
+
 def test_slider_crank_every_event_is_confirmed_by_its_multipliers(curves):
-    # Each LP has a non-trivial Floquet multiplier at +1 and each PD one at -1, to 1e-2
-    # (measured: <= 1e-4 but for a sharp fold at amplitude 0.46, 6e-3): AUTO's location of
-    # every event is checked against the multipliers it reports there.
     for curve in curves.values():
         for e in curve.events:
-            assert e.check_distance < 1e-2, (curve.parameters["R1"], e.type, e.V, e.critical_multiplier)
+            tol = CHECK_DISTANCE_TOL if e.amplitude <= SMALL_DEFORMATION else CHECK_DISTANCE_TOL_LARGE
+            assert e.check_distance <= tol, (curve.parameters["R1"], e.type, e.V, e.amplitude, e.critical_multiplier)
 
 
 def test_slider_crank_r1_008_jump_is_the_fold_after_a_narrow_low_amplitude_pair(curves):
