@@ -537,8 +537,22 @@ PAPER_MU1_PAIRING_V = 2.0 * PAPER_DAMPING_RATIO / PAPER_MU1
 # M = 0.478 / (0.0045 * 11.5) = 9.2367; the paper prints it to two significant digits.
 PAPER_M_PRINTED = 9.2
 
-EVENT_REL_TOL = 2e-3         # the paper prints 3-4 digit speeds
-EVENT_LOOSE_REL_TOL = 0.03   # "near 780 rpm" is stated loosely
+# Every speed of sec. 4.1.2 is printed to the rpm (`ReportedEvent.printed_unit`): rounding
+# alone justifies |computed - printed| <= 0.5 rpm (`ReportedEvent.rounding_tol`, 0.5 / 994
+# = 5.0e-4 relative at 994 rpm).  The speeds computed from the rig (R1 = a / L, M = 9.2,
+# mu1 = 0.085, V = rpm / 2280) all lie 0.06-0.75 rpm ABOVE the printed ones (+0.004 % to
+# +0.076 %; 994.75 against 994, tests/test_experiment_slider_crank.py states each), so four
+# of the seven exceed half a unit while all lie in [printed, printed + 1): the paper's
+# speeds read as truncated to the rpm, not rounded (or a +0.04 % scale offset in the rpm
+# conversion; the seven cannot tell these apart).  The acceptance test checks both
+# readings; `rel_tol` below is only the coarse band of `ReportedEvent.agrees` and of the
+# experiment table's tolerance column, 2e-3 (about 2-4 rpm), kept because
+# tests/test_physical.py pins it (1908 rpm x (1 + 1.9e-3) agrees).
+EVENT_REL_TOL = 2e-3
+# "Experimental data collection ended at 750 rpm and before 780 rpm, where a period-doubling
+# cascade is expected": no digits are claimed for 780 (loose by the paper's own word), so no
+# rounding bound applies; 3 %.  (Computed: the first flip at 793.6 rpm, +1.7 %.)
+EVENT_LOOSE_REL_TOL = 0.03
 
 
 @dataclass(frozen=True)
@@ -557,11 +571,16 @@ class ReportedEvent:
         Reported crank speed [rev/min]; equal for a single speed, the two ends when the
         paper gives a range ("between 1400 rpm and 1467 rpm").
     rel_tol : float
-        Relative tolerance a comparison should use (2e-3; 3 % for "near 780 rpm").
+        Coarse relative band of `agrees` (2e-3; 3 % for "near 780 rpm"); see
+        `EVENT_REL_TOL` for why the acceptance test uses `rounding_tol` instead.
     source : str
         Where and how the paper says it.
     note : str
         What the experiment did there, and any ambiguity of the wording.
+    printed_unit : float
+        Unit of the last printed digit [rpm]: 1 (every speed is printed to the rpm).
+    loose : bool
+        The wording claims no digits ("expected near 780 rpm"): no rounding bound applies.
     """
 
     crank_length_in: float
@@ -572,6 +591,13 @@ class ReportedEvent:
     rel_tol: float
     source: str
     note: str = ""
+    printed_unit: float = 1.0
+    loose: bool = False
+
+    @property
+    def rounding_tol(self) -> float:
+        """Half a unit in the last printed digit [rpm] (printed digits: 994 -> 0.5 rpm)."""
+        return 0.5 * self.printed_unit
 
     def V_range(self, f1_hz: float = EXPERIMENT["first_frequency_hz"]) -> tuple[float, float]:
         """``(V_low, V_high)`` at the first frequency `f1_hz` (default the paper's 38 Hz)."""
@@ -608,7 +634,7 @@ EXPERIMENT_EVENTS = (
     ReportedEvent(1.0, 0.087, "PD", 780.0, 780.0, EVENT_LOOSE_REL_TOL,
                   _S + "'Experimental data collection ended at 750 rpm and before 780 rpm, where a "
                        "period-doubling cascade is expected'",
-                  "loose: 'expected near 780 rpm', hence 3 %"),
+                  "loose: 'expected near 780 rpm', hence 3 %", loose=True),
 )
 
 
