@@ -40,6 +40,9 @@ from .runner import AutoError, AutoInstall, build_executable, run_auto
 CSRC = Path(__file__).resolve().parent.parent / "csrc"
 CSRC_SOURCES = ("fm_linalg.c", "fm_newton.c", "fm_partition.c")
 DEFAULT_AMP_MAX = 0.5
+# Version of a finished case's files (2: multiplier counts, confirmed events, rejected
+# labels and unresolved changes, multipliers.csv); a case of another version is rerun.
+CASE_FORMAT = 2
 DEFAULT_SEEDS = 5
 
 
@@ -570,9 +573,10 @@ def run_sweep(
 
 def _request(values: dict, V_min: float, V_max: float, amp_max: float, n_seeds: int, model_hash: str) -> dict:
     """What decides a case's result: a finished case with the same request is reused.
-    `model_hash` is the generated C file's content hash, so a changed model reruns."""
+    `model_hash` is the generated C file's content hash, so a changed model reruns;
+    `format` the layout of a case's files and the event bookkeeping that made them."""
     return {"parameters": {k: float(v) for k, v in sorted(values.items())}, "V_min": V_min, "V_max": V_max,
-            "amp_max": amp_max, "n_seeds": n_seeds, "model": model_hash}
+            "amp_max": amp_max, "n_seeds": n_seeds, "model": model_hash, "format": CASE_FORMAT}
 
 
 def compute_locus(model: Model, curve: ResonanceCurve, event: Event, bounds: dict, amp_max: float,

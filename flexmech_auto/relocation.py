@@ -139,13 +139,6 @@ def settle_run(model, params: dict, run: ResonanceCurve, result, constants: Auto
         events += [replace(e, index=change.lo, between=True) for e in found.events]
         rejected += found.rejected
         unresolved += found.unresolved
-        if change.kind == "pair" and not any(e.type == change.label.type for e in found.events):
-            lab = change.label
-            if not found.unresolved:
-                rejected.append(RejectedLabel(lab.type, lab.V, lab.amplitude, lab.source, lab.label,
-                                              "changes no count: the multipliers stay on one side of the unit "
-                                              "circle on both sides of it, also with smaller steps",
-                                              lab.critical_multiplier))
     events = merge_events(sorted(events, key=lambda e: (e.index, e.between)))
     return run.with_events(events, rejected, unresolved), account.reversal
 
@@ -205,27 +198,29 @@ def _relocate(model, params: dict, run: ResonanceCurve, change: Change, run_name
             continue
         if depth >= REFINE_DEPTH:
             (w0, w1), (b0, b1) = inner.bracket(sub)
-            kind = inner.kind if inner.kind != "pair" else inner.label.type
+            if inner.kind == "pair":       # a label on target with no count change, at the finest steps
+                lab = inner.label
+                found.rejected.append(RejectedLabel(lab.type, lab.V, lab.amplitude, lab.source, lab.label,
+                                                    _NO_COUNT_CHANGE, lab.critical_multiplier))
+                continue
             reason = f"still pending after {depth} rounds (DSMAX = {dsmax:.3g})"
-            if inner.kind == "pair":
-                continue          # a label on target with no count change, even at the finest steps
-            say(f"[{model.name}]   {kind} between V = {w0:.6g} and {w1:.6g} not located: {reason}")
-            found.unresolved.append(Unresolved(kind, (w0, w1), (b0, b1), inner.counts_before, inner.counts_after,
-                                               tag, reason))
+            say(f"[{model.name}]   {inner.kind} between V = {w0:.6g} and {w1:.6g} not located: {reason}")
+            found.unresolved.append(Unresolved(inner.kind, (w0, w1), (b0, b1), inner.counts_before,
+                                               inner.counts_after, tag, reason))
             continue
         deeper = _relocate(model, params, sub, inner, tag, f"{tag}.{k}", c, result.s, sub_labels, raw, say, ledger,
                            None, depth + 1)
         found.events.extend(deeper.events)
         found.rejected.extend(deeper.rejected)
         found.unresolved.extend(deeper.unresolved)
-        if inner.kind == "pair" and not any(e.type == inner.label.type for e in deeper.events):
-            lab = inner.label
+    if change.kind == "pair":
+        lab = change.label
+        if not any(e.type == lab.type for e in found.events) and not found.unresolved:
             found.rejected.append(RejectedLabel(lab.type, lab.V, lab.amplitude, lab.source, lab.label,
-                                                "changes no count, also with smaller steps",
-                                                lab.critical_multiplier))
-    kind = change.label.type if change.kind == "pair" else change.kind
-    if change.kind != "pair" and not any(_crossing_kind(e.type) == kind for e in found.events) \
-            and not any(u.kind == kind for u in found.unresolved):
+                                                _NO_COUNT_CHANGE + f" (re-run {tag})", lab.critical_multiplier))
+    elif not any(_crossing_kind(e.type) == change.kind for e in found.events) \
+            and not any(u.kind == change.kind for u in found.unresolved):
+        kind = change.kind
         # The finer run crosses nothing of this kind between the bracket's two orbits: the
         # coarser run's counts were off at one of them (its mesh or its step).
         fine = (sub.counts[j0], sub.counts[j1])
@@ -237,6 +232,10 @@ def _relocate(model, params: dict, run: ResonanceCurve, change: Change, run_name
     if found.events:
         say(f"[{model.name}]   located: " + ", ".join(f"{e.type} at V = {e.V:.6g}" for e in found.events))
     return found
+
+
+_NO_COUNT_CHANGE = ("changes no count: the multipliers stay on one side of the unit circle on both sides of it, "
+                    "also with smaller steps")
 
 
 def _crossing_kind(event_type: str) -> str:
