@@ -18,6 +18,7 @@ import os
 import pickle
 import sys
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
@@ -217,47 +218,61 @@ def compute_curve(
     seeds = seed_speeds(V_min, V_max, n_seeds)
     pieces, runs_of_piece, raw_files = [], [], {}
     ledger = Ledger()
-    for k, V_seed in enumerate(seeds):
+
+    def homotopy(k: int):
+        """Stage 1: homotopy from STPNT's exact orbit (homotopy parameter 0) at V = seeds[k]."""
         tag = "" if k == 0 else str(k)
-        # Stage 1: homotopy from STPNT's exact orbit (homotopy parameter 0) at V = V_seed.
         start = {n: v for n, v in params.items() if n != entry.homotopy}
-        start[cont] = V_seed
+        start[cont] = seeds[k]
         c1 = homotopy_constants(layout, entry.homotopy, target).with_(PAR={**start, entry.homotopy: 0.0})
-        say(f"[{name}] seed {k}: homotopy {entry.homotopy} 0 -> {target:g} at {cont} = {V_seed:.4g}")
-        r1 = run_auto(model.executable, write_constants(raw / f"c.in.homotopy{tag}", c1), raw, f"homotopy{tag}")
-        ledger.add(r1)
-        raw_files[f"b.homotopy{tag}"] = r1.b
-        branches = read_fort7(r1.b)
-        if r1.stopped or not branches or len(branches[-1].pt) == 0:
-            say(f"[{name}]   the homotopy failed ({r1.stopped or 'AUTO wrote no point'}); seed skipped")
-            continue
-        end = branches[-1]
-        amp_seed = float(end.column(amp_name)[-1])
-        reached = float(end.column(entry.homotopy)[-1])
-        if not (np.isfinite(amp_seed) and abs(reached - target) <= 1e-6 * max(1.0, abs(target))):
-            say(f"[{name}]   the homotopy did not reach {entry.homotopy} = {target:g} (a fold in {entry.homotopy}); seed skipped")
-            continue
-        if amp_seed > amp_max:
-            say(f"[{name}]   {amp_name} = {amp_seed:.3g} > {amp_max:g} there; seed skipped")
-            continue
-        if pieces and any(p.passes_through(V_seed, amp_seed, V_max - V_min, amp_max) for p in pieces):
-            say(f"[{name}]   the seed orbit lies on a piece already found")
-            continue
-        # Stage 2: the sweep, both ways from the seed (only upward from V_min).
-        parts, names = [], []
-        for sign in ((+1,) if k == 0 else (-1, +1)):
-            run_name = f"sweep{tag}" + ("-" if sign < 0 else "")
-            c2 = sweep_constants(layout, cont, V_min, V_max, amp_max, irs="UZ1")
-            c2 = c2.with_(**(sweep_overrides or {}))
-            c2 = c2.with_(DS=sign * abs(c2.DS))
-            sub, used = _sweep(model, params, c2, run_name, r1.s, raw, say, ledger, refine, workers)
-            for r in used:
-                raw_files.update({f"b.{r}": raw / f"b.{r}", f"s.{r}": raw / f"s.{r}", f"d.{r}": raw / f"d.{r}"})
-            parts.append((sub, sign < 0))
-            names.append([used, sign < 0])
-        pieces.append(join_runs(parts))
-        runs_of_piece.append(names)
-        say(f"[{name}]   piece {len(pieces) - 1}: {len(pieces[-1].V)} points, {len(pieces[-1].events)} events")
+        r = run_auto(model.executable, write_constants(raw / f"c.in.homotopy{tag}", c1), raw, f"homotopy{tag}")
+        ledger.add(r)
+        return r
+
+    # The further seeds' homotopies need nothing from the first seed's sweep: with a core
+    # to spare they run beside it, one after another.
+    pool = ThreadPoolExecutor(max_workers=1) if (workers or os.cpu_count() or 1) > 1 and len(seeds) > 1 else None
+    ahead = {k: pool.submit(homotopy, k) for k in range(1, len(seeds))} if pool else {}
+    try:
+        for k, V_seed in enumerate(seeds):
+            tag = "" if k == 0 else str(k)
+            say(f"[{name}] seed {k}: homotopy {entry.homotopy} 0 -> {target:g} at {cont} = {V_seed:.4g}")
+            r1 = ahead[k].result() if k in ahead else homotopy(k)
+            raw_files[f"b.homotopy{tag}"] = r1.b
+            branches = read_fort7(r1.b)
+            if r1.stopped or not branches or len(branches[-1].pt) == 0:
+                say(f"[{name}]   the homotopy failed ({r1.stopped or 'AUTO wrote no point'}); seed skipped")
+                continue
+            end = branches[-1]
+            amp_seed = float(end.column(amp_name)[-1])
+            reached = float(end.column(entry.homotopy)[-1])
+            if not (np.isfinite(amp_seed) and abs(reached - target) <= 1e-6 * max(1.0, abs(target))):
+                say(f"[{name}]   the homotopy did not reach {entry.homotopy} = {target:g} (a fold in {entry.homotopy}); seed skipped")
+                continue
+            if amp_seed > amp_max:
+                say(f"[{name}]   {amp_name} = {amp_seed:.3g} > {amp_max:g} there; seed skipped")
+                continue
+            if pieces and any(p.passes_through(V_seed, amp_seed, V_max - V_min, amp_max) for p in pieces):
+                say(f"[{name}]   the seed orbit lies on a piece already found")
+                continue
+            # Stage 2: the sweep, both ways from the seed (only upward from V_min).
+            parts, names = [], []
+            for sign in ((+1,) if k == 0 else (-1, +1)):
+                run_name = f"sweep{tag}" + ("-" if sign < 0 else "")
+                c2 = sweep_constants(layout, cont, V_min, V_max, amp_max, irs="UZ1")
+                c2 = c2.with_(**(sweep_overrides or {}))
+                c2 = c2.with_(DS=sign * abs(c2.DS))
+                sub, used = _sweep(model, params, c2, run_name, r1.s, raw, say, ledger, refine, workers)
+                for r in used:
+                    raw_files.update({f"b.{r}": raw / f"b.{r}", f"s.{r}": raw / f"s.{r}", f"d.{r}": raw / f"d.{r}"})
+                parts.append((sub, sign < 0))
+                names.append([used, sign < 0])
+            pieces.append(join_runs(parts))
+            runs_of_piece.append(names)
+            say(f"[{name}]   piece {len(pieces) - 1}: {len(pieces[-1].V)} points, {len(pieces[-1].events)} events")
+    finally:
+        if pool is not None:
+            pool.shutdown(wait=True)
     if not pieces:
         raise ValueError(f"no periodic orbit of {name} with {amp_name} <= {amp_max:g} was found at the seed speeds "
                          f"{', '.join(f'{v:.4g}' for v in seeds)}; raise --amp-max or change the range")
