@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .resonance import ResonanceCurve
+from .resonance import ResonanceCurve, stability_track
 
 PAPER_PREFIX = {"LP": "J", "PD": "P"}
 
@@ -102,28 +102,32 @@ class Zone:
 
 
 def unstable_zones(curve: ResonanceCurve) -> list[Zone]:
-    """The V-intervals of the curve's unstable stretches, with the events bounding them."""
+    """The V-intervals of the curve's unstable stretches, each from the event (or orbit)
+    where the period-1 orbit loses stability to the one where it regains it, along the
+    nodes of `stability_track` (so that a narrow zone whose two ends a re-run located
+    between two stable orbits of the sweep counts too)."""
     R1 = float(curve.parameters["R1"])
+    nodes = stability_track(curve)
     zones = []
-    events_at = {}
-    for e in curve.events:
-        events_at.setdefault(e.index, []).append(e.type)
-    i, n = 0, len(curve.V)
-    while i < n:
-        if curve.stable[i]:
-            i += 1
+    k, n = 0, len(nodes)
+    while k < n:
+        if nodes[k].stable:
+            k += 1
             continue
-        j = i
-        while j + 1 < n and not curve.stable[j + 1] and curve.piece[j + 1] == curve.piece[i]:
+        j = k
+        while j + 1 < n and not nodes[j + 1].stable and nodes[j + 1].piece == nodes[k].piece:
             j += 1
-        # the stretch with its stable neighbours, never reaching into another piece
-        a = i - 1 if i > 0 and curve.piece[i - 1] == curve.piece[i] else i
-        b = j + 1 if j + 1 < n and curve.piece[j + 1] == curve.piece[j] else j
-        types = set(events_at.get(a, []) + events_at.get(i, []) + events_at.get(j, []) + events_at.get(b, []))
+        # bounded by the stable neighbours on the same piece; an event node (or an orbit
+        # with its AUTO event) at the start is the boundary itself
+        a = k - 1 if k > 0 and nodes[k - 1].piece == nodes[k].piece else k
+        b = j + 1 if j + 1 < n and nodes[j + 1].piece == nodes[j].piece else j
+        if a < k and nodes[k].events and not nodes[a].events:
+            a = k
+        stretch = nodes[a:b + 1]
+        types = {e.type for node in (nodes[a], nodes[k], nodes[j], nodes[b]) for e in node.events}
         kind = "jump" if types == {"LP"} else "period doubling" if types == {"PD"} else "mixed"
-        lo, hi = float(np.min(curve.V[a:b + 1])), float(np.max(curve.V[a:b + 1]))
-        zones.append(Zone(R1, lo, hi, kind))
-        i = j + 1
+        zones.append(Zone(R1, min(x.V for x in stretch), max(x.V for x in stretch), kind))
+        k = j + 1
     return zones
 
 

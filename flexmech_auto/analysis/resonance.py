@@ -174,7 +174,8 @@ class ResonanceCurve:
     V, amplitude : ndarray of float
         Non-dimensional crank speed and max |gamma| over the orbit.
     stable : ndarray of bool
-        From AUTO's sign of PT (negative = stable), i.e. all non-trivial |multipliers| < 1.
+        No non-trivial multiplier outside the unit circle (`counts`); AUTO's sign of PT
+        (negative = stable) where it wrote no multipliers.
     branch, point : ndarray of int
         AUTO's BR and |PT| of each point.
     multipliers : list of ndarray
@@ -356,7 +357,12 @@ def resonance_curve(model: str, parameters: dict, branches, diagnostics, continu
                 break        # the runner stops AUTO at its first NaN point; nothing after it counts
             p = abs(int(b.pt[i]))
             m = by_point.get((abs(int(b.number)), p), np.zeros(0, complex))
-            V.append(v_col[i]); amp.append(a_col[i]); stable.append(b.pt[i] < 0)
+            counts = stability.count(m)
+            # stable: no non-trivial multiplier outside the unit circle (AUTO's own sign of
+            # PT where it wrote no multipliers); the two agree except at AUTO's labels,
+            # where its flag may already say the other side
+            V.append(v_col[i]); amp.append(a_col[i])
+            stable.append(counts.unstable == 0 if counts is not None else b.pt[i] < 0)
             br.append(abs(int(b.number))); pt.append(p); mult.append(np.asarray(m, complex))
             kind = EVENT_TYPES.get(point_type(int(b.ty[i])))
             if kind is not None:
@@ -379,19 +385,59 @@ def write_curve_csv(curve: ResonanceCurve, path: Path) -> None:
     Path(path).write_text("\n".join(lines) + "\n")
 
 
-def amplitudes_at(curve: ResonanceCurve, V: float, stable_only: bool = True) -> np.ndarray:
-    """Every amplitude the curve takes at speed V (linear between points; all pieces),
-    of stable orbits only by default, sorted.  A point exactly at V counts once."""
-    out = []
+@dataclass(frozen=True)
+class TrackNode:
+    """One node of `stability_track`: an orbit of the curve (`event` None, or the AUTO
+    event located on it) or an event located between two orbits; `stable` holds from
+    this node to the next one along the piece."""
+
+    V: float
+    amplitude: float
+    stable: bool
+    piece: int
+    index: int
+    events: tuple = ()
+
+
+def stability_track(curve: ResonanceCurve) -> list[TrackNode]:
+    """The curve's orbits in order with the events that re-runs located between two of
+    them put in their place, each saying whether the curve is stable after it.
+
+    A narrow zone whose two ends both lie between the same two orbits (a flip pair a
+    sweep stepped over) shows only here: both orbits are stable."""
+    at, between = {}, {}
+    for e in curve.events:
+        (between if e.between else at).setdefault(e.index, []).append(e)
+    nodes = []
     for i in range(len(curve.V)):
-        if curve.V[i] == V and (curve.stable[i] or not stable_only):
-            out.append(curve.amplitude[i])
-        if i + 1 == len(curve.V) or curve.piece[i] != curve.piece[i + 1]:
+        nodes.append(TrackNode(float(curve.V[i]), float(curve.amplitude[i]), bool(curve.stable[i]),
+                               int(curve.piece[i]), i, tuple(at.get(i, ()))))
+        inside = between.get(i, [])
+        if inside and i + 1 < len(curve.V) and curve.piece[i + 1] == curve.piece[i]:
+            v0, v1 = curve.V[i], curve.V[i + 1]
+            span = v1 - v0 if v1 != v0 else 1.0
+            state = bool(curve.stable[i])
+            for e in sorted(inside, key=lambda e: (e.V - v0) / span):
+                state = (e.counts_after.unstable == 0) if e.counts_after is not None else not state
+                nodes.append(TrackNode(float(e.V), float(e.amplitude), state, int(curve.piece[i]), i, (e,)))
+    return nodes
+
+
+def amplitudes_at(curve: ResonanceCurve, V: float, stable_only: bool = True) -> np.ndarray:
+    """Every amplitude the curve takes at speed V (linear between the nodes of
+    `stability_track`; all pieces), of stable orbits only by default, sorted.  A node
+    exactly at V counts once."""
+    nodes = stability_track(curve)
+    out = []
+    for k, a in enumerate(nodes):
+        if a.V == V and (a.stable or not stable_only):
+            out.append(a.amplitude)
+        if k + 1 == len(nodes) or nodes[k + 1].piece != a.piece:
             continue
-        v0, v1 = curve.V[i], curve.V[i + 1]
-        if (v0 - V) * (v1 - V) < 0:
-            if stable_only and not (curve.stable[i] and curve.stable[i + 1]):
+        b = nodes[k + 1]
+        if (a.V - V) * (b.V - V) < 0:
+            if stable_only and not (a.stable and (b.stable or (b.events and b.events[0].between))):
                 continue
-            t = (V - v0) / (v1 - v0)
-            out.append(curve.amplitude[i] + t * (curve.amplitude[i + 1] - curve.amplitude[i]))
+            t = (V - a.V) / (b.V - a.V)
+            out.append(a.amplitude + t * (b.amplitude - a.amplitude))
     return np.sort(np.array(out, float))

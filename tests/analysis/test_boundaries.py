@@ -31,3 +31,19 @@ def test_distance_to_locus_is_relative_and_zero_on_the_polyline():
     locus = Locus(1, "LP", np.array([0.1, 0.2]), np.array([0.5, 0.6]), np.zeros(2), None)
     assert distance_to_locus(BoundaryPoint(0.15, 0.55, "LP", "J1", 0.0), locus) < 1e-12
     assert abs(distance_to_locus(BoundaryPoint(0.2, 0.66, "LP", "J1", 0.0), locus) - 0.06 / 0.66) < 1e-9
+
+
+def test_a_flip_pair_located_between_two_stable_orbits_is_a_period_doubling_zone():
+    # the four-bar R1 = 0.08 case: both flips of a narrow zone (0.6464-0.6502) lie between
+    # two stable orbits of the sweep; the re-run located them and their counts
+    from flexmech_auto.analysis.stability import Counts
+    pd_out = Event("PD", 0.6464, 0.0, np.zeros(0, complex), 1, between=True,
+                   counts_before=Counts(0, 0, 0), counts_after=Counts(0, 1, 0))
+    pd_in = Event("PD", 0.6502, 0.0, np.zeros(0, complex), 1, between=True,
+                  counts_before=Counts(0, 1, 0), counts_after=Counts(0, 0, 0))
+    curve = _curve([0.60, 0.64, 0.66, 0.70], [1, 1, 1, 1], [pd_out, pd_in])
+    (zone,) = unstable_zones(curve)
+    assert (zone.V_low, zone.V_high, zone.kind) == (0.6464, 0.6502, "period doubling")
+    from flexmech_auto.analysis.resonance import amplitudes_at
+    assert len(amplitudes_at(curve, 0.65)) == 0 and len(amplitudes_at(curve, 0.645)) == 1
+    assert len(amplitudes_at(curve, 0.65, stable_only=False)) == 1
