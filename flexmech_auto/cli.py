@@ -134,6 +134,8 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
     cases = compute_experiment(out, M=args.M, install=install, workers=args.workers)
     plot_experiment(cases, paper_experiment_rig(), out / "fig6_resonance_curves_rpm.png",
                     "Slider-crank apparatus of sec. 4.1.2 (M = 9.2, 38 Hz rod), paper Fig. 6")
+    for case in cases:
+        _warn_unresolved(case.curve, f" {case.crank_length_in:g} in crank:")
     csv, md = experiment_table(cases)
     write_text_atomic(out / "events_vs_paper.csv", csv)
     write_text_atomic(out / "events_vs_paper.md", md)
@@ -172,6 +174,8 @@ def _cmd_four_bar_study(args: argparse.Namespace) -> int:
     plot_resonance_curves(fig10, out / "fig10_resonance_curves.png",
                           f"Four-bar, R1 = 0.06, R4 = 0.90714, M = 0.8143 (paper Fig. 10)\n{conventions}",
                           labels=[f"R3 = {c.parameters['R3']:g}" for c in fig10])
+    for c in fig8 + bounds.curves + fig10:
+        _warn_unresolved(c, " " + ", ".join(f"{k} = {c.parameters[k]:g}" for k in ("R1", "R3")) + ":")
     lines = ["| figure | case | event | V | amplitude | piece |", "|---|---|---|---|---|---|"]
     for fig, curves, key in (("8", fig8, "R1"), ("10", fig10, "R3")):
         for c in curves:
@@ -198,6 +202,7 @@ def _cmd_slider_crank_study(args: argparse.Namespace) -> int:
         curve = compute_curve("slider_crank", values, 0.1, 1.35, case, amp_max=0.5, install=install)
         plot_resonance_curves([curve], case / "curve.png", f"slider-crank, M = 2, mu1 = 0.085, R1 = {R1:g}")
         curves.append(curve)
+        _warn_unresolved(curve, f" R1 = {R1:g}:")
         rows += compare_with_paper(curve, SLIDER_CRANK_M2)
     fig = plot_resonance_curves(curves, out / "fig4_resonance_curves.png",
                                 "Slider-crank resonance curves, M = 2, mu1 = 0.085 (paper Fig. 4)",

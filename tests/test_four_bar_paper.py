@@ -84,10 +84,14 @@ def fig10_run_up(auto_install, tmp_path_factory):
 
 def _stable_stretches(curve, V):
     """[(interpolated amplitude, i)] of every stable stretch (points i, i + 1, one piece)
-    of the curve that spans V, sorted by amplitude (as amplitudes_at, with the index)."""
+    of the curve that spans V, sorted by amplitude (as amplitudes_at, with the index).
+    An AUTO event's own orbit ends a stable stretch: its multiplier sits on the circle,
+    and its count may already say the other side."""
+    on_event = {e.index for e in curve.events if not e.between}
+    ok = lambda j: curve.stable[j] or j in on_event
     out = []
     for i in range(len(curve.V) - 1):
-        if curve.piece[i] != curve.piece[i + 1] or not (curve.stable[i] and curve.stable[i + 1]):
+        if curve.piece[i] != curve.piece[i + 1] or not (ok(i) and ok(i + 1)) or not (curve.stable[i] or curve.stable[i + 1]):
             continue
         v0, v1 = curve.V[i], curve.V[i + 1]
         if v0 != v1 and min(v0, v1) <= V <= max(v0, v1):
