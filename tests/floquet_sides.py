@@ -2,7 +2,7 @@
 two ways: AUTO's (fort.9) and the eigenvalues of a monodromy matrix that scipy integrates
 from the variational equations of the same compiled FUNC.  Used by
 tests/test_events_family.py; everything returns plain picklable data, so that a process
-pool can run several curves at once (`run_case`).
+pool can run several curves at once (`run_curve`, `run_sides`).
 
 The side orbits
 ---------------
@@ -222,30 +222,26 @@ def check_event_sides(model_name: str, event, raw: Path, lib: Path, work: Path, 
                                                               for h, a, x, b, y in tried)})
 
 
-def run_case(name: str, model: str, values: dict, V_min: float, V_max: float, amp_max: float, fine: dict,
-             out: str, lib: str, auto_dir: str) -> CaseResult:
-    """One parameter set end to end: the curve, the same curve with the `fine` sweep
-    constants, and the side orbits of every event of the first (a process-pool worker:
-    each curve on one core, workers=1)."""
+def run_curve(model: str, values: dict, V_min: float, V_max: float, amp_max: float, overrides: dict | None,
+              out: str, auto_dir: str):
+    """A process-pool job: one curve (on one core, workers=1), with the pipeline's sweep
+    constants or `overrides`.  Returns (curve or None, seconds, error message or "")."""
     os.environ["OMP_NUM_THREADS"] = "1"
-    install = AutoInstall.locate(auto_dir)
-    out = Path(out)
-    seconds = {}
+    t = time.perf_counter()
     try:
-        t = time.perf_counter()
-        base = compute_curve(model, values, V_min, V_max, out / "base", amp_max=amp_max, install=install,
-                             progress=None, workers=1)
-        seconds["base"] = time.perf_counter() - t
-        t = time.perf_counter()
-        finer = compute_curve(model, values, V_min, V_max, out / "fine", amp_max=amp_max, install=install,
-                              progress=None, sweep_overrides=fine, workers=1)
-        seconds["fine"] = time.perf_counter() - t
-        t = time.perf_counter()
-        raw = out / "base" / "raw"
-        sides = tuple(check_event_sides(model, e, raw, Path(lib), out / "sides" / str(k), (V_min, V_max), install)
-                      for k, e in enumerate(base.events))
-        seconds["sides"] = time.perf_counter() - t
+        curve = compute_curve(model, values, V_min, V_max, out, amp_max=amp_max, install=AutoInstall.locate(auto_dir),
+                              progress=None, sweep_overrides=overrides, workers=1)
     except Exception as err:  # reported by the tests of this case, the others go on
-        return CaseResult(name, seconds=seconds,
-                          error=f"{type(err).__name__}: {err}\n{traceback.format_exc(limit=3)}")
-    return CaseResult(name, base, finer, sides, seconds)
+        return None, time.perf_counter() - t, f"{type(err).__name__}: {err}\n{traceback.format_exc(limit=3)}"
+    return curve, time.perf_counter() - t, ""
+
+
+def run_sides(model: str, events: list, raw: str, lib: str, work: str, V_range, auto_dir: str):
+    """A process-pool job: the side checks of a curve's events.  Returns (side checks,
+    seconds)."""
+    os.environ["OMP_NUM_THREADS"] = "1"
+    t = time.perf_counter()
+    install = AutoInstall.locate(auto_dir)
+    sides = tuple(check_event_sides(model, e, Path(raw), Path(lib), Path(work) / str(k), V_range, install)
+                  for k, e in enumerate(events))
+    return sides, time.perf_counter() - t

@@ -42,7 +42,7 @@ from multiprocessing import get_context
 
 import numpy as np
 import pytest
-from floquet_sides import library, run_case
+from floquet_sides import CaseResult, library, run_curve, run_sides
 
 from flexmech_auto.analysis import stability
 from flexmech_auto.analysis.stability import LABEL_TOL, Counts
@@ -115,16 +115,37 @@ ids = lambda case: case.id
 
 @pytest.fixture(scope="module")
 def family(auto_install, tmp_path_factory):
-    """{case name: floquet_sides.CaseResult}: base curve, fine curve, side checks."""
+    """{case name: floquet_sides.CaseResult}: base curve, fine curve, side checks.
+
+    Jobs for a process pool of WORKERS: every fine curve first (the longest), then every
+    base curve, and each base curve's side checks as soon as it is done."""
     out = tmp_path_factory.mktemp("events_family")
     libs = {m: str(library(m, out / "lib", auto_install)) for m in sorted({c.model for c in CASES})}
+    root = str(auto_install.root)
     start = time.perf_counter()
-    results = {}
+    curves, sides, seconds, errors = {}, {}, {c.name: {} for c in CASES}, {c.name: [] for c in CASES}
     with ProcessPoolExecutor(max_workers=WORKERS, mp_context=get_context("fork")) as pool:
-        futures = {pool.submit(run_case, c.name, c.model, c.values, c.V_min, c.V_max, c.amp_max, FINE,
-                               str(out / c.name), libs[c.model], str(auto_install.root)): c.name for c in CASES}
-        for future in as_completed(futures):
-            results[futures[future]] = future.result()
+        jobs = {}
+        for which, overrides in (("fine", FINE), ("base", None)):
+            for c in CASES:
+                jobs[pool.submit(run_curve, c.model, c.values, c.V_min, c.V_max, c.amp_max, overrides,
+                                 str(out / c.name / which), root)] = (c, which)
+        while jobs:
+            done = next(as_completed(jobs))
+            case, which = jobs.pop(done)
+            if which == "sides":
+                sides[case.name], seconds[case.name]["sides"] = done.result()
+                continue
+            curve, seconds[case.name][which], error = done.result()
+            curves[case.name, which] = curve
+            if error:
+                errors[case.name].append(f"{which} curve: {error}")
+            elif which == "base":
+                jobs[pool.submit(run_sides, case.model, curve.events, str(out / case.name / "base" / "raw"),
+                                 libs[case.model], str(out / case.name / "sides"), (case.V_min, case.V_max),
+                                 root)] = (case, "sides")
+    results = {c.name: CaseResult(c.name, curves[c.name, "base"], curves[c.name, "fine"], sides.get(c.name, ()),
+                                  seconds[c.name], "\n".join(errors[c.name])) for c in CASES}
     print(f"\nevents family: {len(CASES)} cases in {time.perf_counter() - start:.1f} s on {WORKERS} workers ({out})")
     for c in CASES:
         print("  " + _summary(c, results[c.name]))
