@@ -370,7 +370,8 @@ def _restart_past(model, params, run, reversal, result, c2, raw, say, ledger, at
     nmx = int((reversal - start + 1) * REFINE_FACTOR * STEP_MARGIN) + 4 * EXTRA_STEPS
     base = result.name.split(".")[0]
     tag = f"{base}.past{attempt}"
-    c = c2.with_(IRS=lab, DS=dsmax, DSMAX=dsmax, NMX=nmx, NPR=nmx)
+    sign = 1.0 if c2.DS > 0 else -1.0                 # the sweep's way (see relocation._relocate)
+    c = c2.with_(IRS=lab, DS=sign * dsmax, DSMAX=dsmax, NMX=nmx, NPR=nmx)
     try:
         rb = run_auto(model.executable, write_constants(raw / f"c.in.{tag}", c), raw, tag, restart=result.s)
         ledger.add(rb)
@@ -387,7 +388,7 @@ def _restart_past(model, params, run, reversal, result, c2, raw, say, ledger, at
     j0 = int(np.argmin(np.hypot(bridge.V - run.V[reversal - 1], bridge.amplitude - run.amplitude[reversal - 1])))
     last = max(s.label for s in read_fort8(rb.s, allow_empty=True))
     name = f"{base}.on{attempt}"
-    c3 = c2.with_(IRS=last, DS=abs(c2.DS))
+    c3 = c2.with_(IRS=last)
     r3 = run_auto(model.executable, write_constants(raw / f"c.in.{name}", c3), raw, name, restart=rb.s)
     ledger.add(r3)
     run3 = _within_stops(read_run(model, params, r3, name), c2)

@@ -1,8 +1,8 @@
 """AUTO locates every stability change of a run: short re-runs with smaller steps.
 
 `settle_run` takes one AUTO run (a sweep) and its account (`analysis.events`): labels
-confirmed, labels rejected, count changes pending.  Each pending change is re-run by
-AUTO from the nearest saved orbit before it, with DSMAX divided by REFINE_FACTOR and a
+confirmed, labels rejected, count changes pending.  Each pending change (or group of
+changes on neighbouring steps) is re-run by AUTO from the nearest saved orbit before it, with DSMAX divided by REFINE_FACTOR and a
 step budget that carries the run just past the change's bracket, writing every orbit
 (NPR = 1) so that a deeper round can restart right before what is still pending.  A
 change AUTO locates becomes an event between the bracket's two orbits; one that
@@ -40,9 +40,14 @@ from .runner import AutoError, run_auto
 # at amplitude 0.47: three +1 crossings with NTST 40 where NTST 80 shows one fold).
 REFINE_NTST = 80
 # Each round divides DSMAX by this; a change still pending after REFINE_DEPTH rounds
-# (DSMAX / 512 of the sweep's) is unresolved.
+# (DSMAX / 32768 of the sweep's, 3e-7: near the sharpest folds of the regression family a
+# multiplier goes from -4.5 round the circle |z| = 0.85 to +1.2 within 1e-7 in V) is
+# unresolved.  Rounds are cheap: each re-runs one group of neighbouring changes over a
+# few steps of the round before.
 REFINE_FACTOR = 8.0
-REFINE_DEPTH = 3
+REFINE_DEPTH = 5
+# A re-run locates its special points to this fraction of its largest step.
+EPSS_PER_STEP = 1e-3
 # Steps a re-run may take: REFINE_FACTOR times the sweep's steps from the restart orbit
 # to the far end of the bracket, times this margin (AUTO may shorten its steps further
 # near a sharp fold), plus a few to pass the bracket.
@@ -110,37 +115,52 @@ def settle_run(model, params: dict, run: ResonanceCurve, result, constants: Auto
                say: Callable[[str], None], ledger: Ledger, seed: Path | None = None,
                workers: int | None = None) -> tuple[ResonanceCurve, int | None]:
     """The run with every event confirmed or located by AUTO, rejected labels and
-    unresolved changes attached; and the index of a reversal (the run is cut there), or None.
+    unresolved changes attached; and the index of a reversal, or None.
 
     `seed` is the solutions file whose label UZ1 is the run's starting orbit (a restart
-    before the run's first label).  The changes are independent: their re-runs go in
-    parallel, `workers` at a time (default RERUN_WORKERS); each re-run's name says which
-    change and round it is (``sweep.r3`` the third change, ``sweep.r3.1`` a deeper round
-    of its first inner change), whatever order they finish in."""
+    before the run's first label).  Pending changes on neighbouring steps are re-run
+    together (`group_changes`); the groups are independent, so their re-runs go in
+    parallel, `workers` at a time (default RERUN_WORKERS).  Each re-run's name says which
+    group and round it is (``sweep.r3`` the third group, ``sweep.r3.1`` a deeper round of
+    its first inner group), whatever order they finish in."""
     account = account_run(run)
     events, rejected, unresolved = list(account.events), list(account.rejected), []
     labels = _labels(result.s)
     base = result.name.split(".r")[0]
+    scale = (max(float(np.ptp(run.V)), 1e-12), max(float(np.ptp(run.amplitude)), 1e-12))
+    groups = group_changes(account.pending)
 
-    def one(k_change):
-        k, change = k_change
-        return _relocate(model, params, run, change, result.name, f"{base}.r{k}", constants, result.s, labels, raw,
-                         say, ledger, seed, 1)
+    def one(k_group):
+        k, group = k_group
+        return _relocate(model, params, run, group, result.name, f"{base}.r{k}", constants, result.s, labels, raw,
+                         say, ledger, seed, 1, scale)
 
-    jobs = list(enumerate(account.pending, start=1))
+    jobs = list(enumerate(groups, start=1))
     n = min(workers or RERUN_WORKERS, len(jobs))
     if n > 1:
         with ThreadPoolExecutor(max_workers=n) as pool:      # each job waits on its own AUTO process
             results = list(pool.map(one, jobs))
     else:
         results = [one(job) for job in jobs]
-    for change, found in zip(account.pending, results):
+    for group, found in zip(groups, results):
         # located events lie between the bracket's two orbits of this run
-        events += [replace(e, index=change.lo, between=True) for e in found.events]
+        events += [replace(e, index=group[0].lo, between=True) for e in found.events]
         rejected += found.rejected
         unresolved += found.unresolved
     events = merge_events(sorted(events, key=lambda e: (e.index, e.between)))
-    return run.with_events(events, rejected, unresolved), account.reversal
+    return run.with_events(events, rejected, list(dict.fromkeys(unresolved))), account.reversal
+
+
+def group_changes(changes: list[Change]) -> list[list[Change]]:
+    """Pending changes whose brackets touch or overlap (a flip and a fold on neighbouring
+    steps), in groups that one re-run covers."""
+    groups: list[list[Change]] = []
+    for c in sorted(changes, key=lambda c: (c.lo, c.hi)):
+        if groups and c.lo <= max(g.hi for g in groups[-1]):
+            groups[-1].append(c)
+        else:
+            groups.append([c])
+    return groups
 
 
 def _labels(solutions: Path) -> list[tuple[int, int]]:
@@ -150,33 +170,50 @@ def _labels(solutions: Path) -> list[tuple[int, int]]:
         return []
 
 
-def _relocate(model, params: dict, run: ResonanceCurve, change: Change, run_name: str, tag: str,
+def _relocate(model, params: dict, run: ResonanceCurve, group: list[Change], run_name: str, tag: str,
               constants: AutoConstants, solutions: Path, labels: list, raw: Path, say, ledger: Ledger,
-              seed: Path | None, depth: int) -> Found:
-    """Re-run the stretch of `change` with smaller steps; recurse into what is still pending."""
-    (v0, v1), (a0, a1) = change.bracket(run)
-    what = change.label.type + " pair" if change.kind == "pair" else change.kind
+              seed: Path | None, depth: int, scale: tuple[float, float]) -> Found:
+    """Re-run the stretch of a group of changes with smaller steps; recurse into what is
+    still pending there.  `scale` (the sweep's extent in V and amplitude) measures every
+    distance, at every depth."""
+    lo, hi = group[0].lo, max(c.hi for c in group)
+    v0, v1 = float(run.V[lo]), float(run.V[hi])
+    a0, a1 = float(run.amplitude[lo]), float(run.amplitude[hi])
+    what = " and ".join(_what(c) for c in group)
 
     def unresolved(reason: str) -> Found:
         say(f"[{model.name}]   {what} between V = {v0:.6g} and {v1:.6g} not located: {reason}")
-        return Found([], [], [Unresolved(change.kind if change.kind != "pair" else change.label.type, (v0, v1),
-                                         (a0, a1), change.counts_before, change.counts_after, run_name, reason)])
+        out = Found([], [], [])
+        for c in group:
+            (w0, w1), (b0, b1) = c.bracket(run)
+            out.unresolved.append(Unresolved(_kind(c), (w0, w1), (b0, b1),
+                                             c.counts_before, c.counts_after, run_name, reason))
+        return out
 
     if not ledger.take_rerun():
         return unresolved(f"the curve's budget of {MAX_RERUNS} re-runs is spent")
-    before = [(p, lab) for p, lab in labels if p <= int(run.point[change.lo])]
+    # A restart goes the run's way with the run's sign of DS, from one of its labels as
+    # from the seed (a backward sweep's label restarted with DS > 0 turns forward).
+    sign = 1.0 if constants.DS > 0 else -1.0
+    # strictly before the bracket: its first orbit may be a label of its own (a fold AUTO
+    # located just off +1, rejected), and a restart there could start past the change
+    before = [(p, lab) for p, lab in labels if p < int(run.point[lo])]
     if before:
-        (p0, lab), restart, sign = before[-1], solutions, 1.0       # a label keeps its run's direction
+        (p0, lab), restart = before[-1], solutions
         start = int(np.flatnonzero(run.point == p0)[0]) if np.any(run.point == p0) else 0
     elif seed is not None and depth == 1:
-        (p0, lab), restart, sign, start = (1, "UZ1"), seed, (1.0 if constants.DS > 0 else -1.0), 0
+        (p0, lab), restart, start = (1, "UZ1"), seed, 0
     else:
         return unresolved("no saved orbit before it to restart from")
     dsmax = constants.DSMAX / REFINE_FACTOR
-    nmx = int((change.hi - start + 1) * REFINE_FACTOR * STEP_MARGIN) + EXTRA_STEPS
+    nmx = int((hi - start + 1) * REFINE_FACTOR * STEP_MARGIN) + EXTRA_STEPS
+    # AUTO stops locating a special point once the secant's correction is below EPSS (in
+    # arclength, src/bvp.f90 LCSPBV): with steps near EPSS it would take the first guess,
+    # so the tolerance shrinks with the step.
+    epss = min(float(constants.settings.get("EPSS", 1e-6)), dsmax * EPSS_PER_STEP)
     c = constants.with_(IRS=lab, DS=sign * dsmax, DSMAX=dsmax, DSMIN=min(constants.DSMIN, dsmax / 100),
-                        NMX=nmx, NPR=1, NTST=max(REFINE_NTST, int(constants.settings.get("NTST", 0))))
-    say(f"[{model.name}] {what} between V = {v0:.6g} and {v1:.6g} without an AUTO label: re-run {tag} "
+                        NMX=nmx, NPR=1, NTST=max(REFINE_NTST, int(constants.settings.get("NTST", 0))), EPSS=epss)
+    say(f"[{model.name}] {what} between V = {v0:.6g} and {v1:.6g}, no AUTO label: re-run {tag} "
         f"from label {lab} with DSMAX = {dsmax:.3g}, at most {nmx} steps")
     try:
         result = run_auto(model.executable, write_constants(raw / f"c.in.{tag}", c), raw, tag, restart=restart)
@@ -184,51 +221,55 @@ def _relocate(model, params: dict, run: ResonanceCurve, change: Change, run_name
         sub = read_run(model, params, result, tag)
     except (AutoError, ParseError) as err:
         return unresolved(f"re-run {tag} failed: {str(err).splitlines()[0]}")
-    window = _window(run, change, sub)
+    window = _window(run, lo, hi, sub, scale)
     if window is None:
         return unresolved(f"re-run {tag} did not reach the bracket within {nmx} steps")
     j0, j1 = window
     account = account_run(sub)
-    events = [e for e in account.events if j0 <= e.index <= j1]
-    rejected = [r for r in account.rejected if j0 <= _index_of(sub, r) <= j1]
-    found = Found(events, rejected, [])
+    found = Found([e for e in account.events if j0 <= e.index <= j1],
+                  [r for r in account.rejected if j0 <= _index_of(sub, r) <= j1], [])
+    inner = group_changes([x for x in account.pending if j0 <= x.lo and x.hi <= j1])
     sub_labels = _labels(result.s)
-    for k, inner in enumerate(account.pending, start=1):
-        if not (j0 <= inner.lo and inner.hi <= j1):
-            continue
+    for k, g in enumerate(inner, start=1):
         if depth >= REFINE_DEPTH:
-            (w0, w1), (b0, b1) = inner.bracket(sub)
-            if inner.kind == "pair":       # a label on target with no count change, at the finest steps
-                lab = inner.label
-                found.rejected.append(RejectedLabel(lab.type, lab.V, lab.amplitude, lab.source, lab.label,
-                                                    _NO_COUNT_CHANGE, lab.critical_multiplier))
-                continue
-            reason = f"still pending after {depth} rounds (DSMAX = {dsmax:.3g})"
-            say(f"[{model.name}]   {inner.kind} between V = {w0:.6g} and {w1:.6g} not located: {reason}")
-            found.unresolved.append(Unresolved(inner.kind, (w0, w1), (b0, b1), inner.counts_before,
-                                               inner.counts_after, tag, reason))
+            for x in g:
+                if x.kind == "near":       # no count change, only a multiplier near the circle
+                    continue
+                if x.kind == "pair":       # a label on target with no count change, at the finest steps
+                    lab = x.label
+                    found.rejected.append(RejectedLabel(lab.type, lab.V, lab.amplitude, lab.source, lab.label,
+                                                        _NO_COUNT_CHANGE, lab.critical_multiplier))
+                    continue
+                (w0, w1), (b0, b1) = x.bracket(sub)
+                reason = f"still pending after {depth} rounds (DSMAX = {dsmax:.3g})"
+                say(f"[{model.name}]   {x.kind} between V = {w0:.6g} and {w1:.6g} not located: {reason}")
+                found.unresolved.append(Unresolved(x.kind, (w0, w1), (b0, b1), x.counts_before, x.counts_after,
+                                                   tag, reason))
             continue
-        deeper = _relocate(model, params, sub, inner, tag, f"{tag}.{k}", c, result.s, sub_labels, raw, say, ledger,
-                           None, depth + 1)
+        deeper = _relocate(model, params, sub, g, tag, f"{tag}.{k}", c, result.s, sub_labels, raw, say, ledger,
+                           None, depth + 1, scale)
         found.events.extend(deeper.events)
         found.rejected.extend(deeper.rejected)
         found.unresolved.extend(deeper.unresolved)
-    if change.kind == "pair":
-        lab = change.label
-        if not any(e.type == lab.type for e in found.events) and not found.unresolved:
-            found.rejected.append(RejectedLabel(lab.type, lab.V, lab.amplitude, lab.source, lab.label,
-                                                _NO_COUNT_CHANGE + f" (re-run {tag})", lab.critical_multiplier))
-    elif not any(_crossing_kind(e.type) == change.kind for e in found.events) \
-            and not any(u.kind == change.kind for u in found.unresolved):
-        kind = change.kind
-        # The finer run crosses nothing of this kind between the bracket's two orbits: the
-        # coarser run's counts were off at one of them (its mesh or its step).
-        fine = (sub.counts[j0], sub.counts[j1])
-        found.rejected.append(RejectedLabel(kind, v0, a0, run_name, 0,
-                                            f"count change {change.counts_before} -> {change.counts_after} between "
-                                            f"V = {v0:.6g} and {v1:.6g} is not there in re-run {tag} (NTST "
-                                            f"{c.settings['NTST']}, DSMAX {dsmax:.3g}: {fine[0]} -> {fine[1]})"))
-        say(f"[{model.name}]   no {kind} there with finer steps and mesh: the coarser run's counts were off")
+    for x in group:
+        if x.kind == "near":
+            continue                      # nothing was claimed: what the re-run found, it found
+        if x.kind == "pair":
+            lab = x.label
+            if not any(e.type == lab.type for e in found.events) and not found.unresolved:
+                found.rejected.append(RejectedLabel(lab.type, lab.V, lab.amplitude, lab.source, lab.label,
+                                                    _NO_COUNT_CHANGE + f" (re-run {tag})", lab.critical_multiplier))
+        elif not any(_crossing_kind(e.type) == x.kind for e in found.events) \
+                and not any(u.kind == x.kind for u in found.unresolved):
+            # The finer run crosses nothing of this kind between the bracket's two orbits:
+            # the coarser run's counts were off at one of them (its mesh or its step).
+            (w0, w1), (b0, b1) = x.bracket(run)
+            fine = (sub.counts[j0], sub.counts[j1])
+            found.rejected.append(RejectedLabel(x.kind, w0, b0, run_name, 0,
+                                                f"count change {x.counts_before} -> {x.counts_after} between "
+                                                f"V = {w0:.6g} and {w1:.6g} is not there in re-run {tag} (NTST "
+                                                f"{c.settings['NTST']}, DSMAX {dsmax:.3g}: {fine[0]} -> {fine[1]})"))
+            say(f"[{model.name}]   no {x.kind} there with finer steps and mesh: the coarser run's counts were off")
     if found.events:
         say(f"[{model.name}]   located: " + ", ".join(f"{e.type} at V = {e.V:.6g}" for e in found.events))
     return found
@@ -236,6 +277,19 @@ def _relocate(model, params: dict, run: ResonanceCurve, change: Change, run_name
 
 _NO_COUNT_CHANGE = ("changes no count: the multipliers stay on one side of the unit circle on both sides of it, "
                     "also with smaller steps")
+
+
+def _kind(c: Change) -> str:
+    """The event type a pending change would be."""
+    return c.label.type if c.kind == "pair" else c.near_kind if c.kind == "near" else c.kind
+
+
+def _what(c: Change) -> str:
+    if c.kind == "pair":
+        return f"{c.label.type} label with no count change"
+    if c.kind == "near":
+        return f"a multiplier near the circle ({c.near_kind}?)"
+    return c.kind
 
 
 def _crossing_kind(event_type: str) -> str:
@@ -247,10 +301,12 @@ def _index_of(run: ResonanceCurve, label: RejectedLabel) -> int:
     return int(hits[0]) if len(hits) else -1
 
 
-def _window(run: ResonanceCurve, change: Change, sub: ResonanceCurve) -> tuple[int, int] | None:
-    """The re-run's points matching the bracket: (j0, j1), from the start of the re-run's
-    segment nearest to the run's orbit `lo` to the end of its segment nearest to `hi`;
-    None when the re-run never comes within REACH_TOL of `hi`.
+def _window(run: ResonanceCurve, lo: int, hi: int, sub: ResonanceCurve,
+            scale: tuple[float, float]) -> tuple[int, int] | None:
+    """The re-run's points matching the run's orbits `lo` .. `hi`: (j0, j1), from the
+    start of the re-run's segment nearest to orbit `lo` to the end of its segment nearest
+    to `hi`; None when the re-run never comes within REACH_TOL of `hi`.  Distances are in
+    units of `scale` (the sweep's extent in V and amplitude).
 
     Distances are to segments, not points: a re-run with a smaller DSMAX may still step
     past both orbits in one step.  Near a sharp fold the amplitude (a maximum over the
@@ -258,8 +314,7 @@ def _window(run: ResonanceCurve, change: Change, sub: ResonanceCurve) -> tuple[i
     near one orbit: the window takes the first of those for `lo` and the last for `hi`."""
     if len(sub.V) < 2:
         return None
-    sv = max(float(np.ptp(run.V)), 1e-12)
-    sa = max(float(np.ptp(run.amplitude)), 1e-12)
+    sv, sa = scale
     xy = np.column_stack([sub.V / sv, sub.amplitude / sa])
     a, ab = xy[:-1], xy[1:] - xy[:-1]
 
@@ -268,9 +323,9 @@ def _window(run: ResonanceCurve, change: Change, sub: ResonanceCurve) -> tuple[i
         t = np.clip(np.einsum("ij,ij->i", p - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300), 0, 1)
         return np.linalg.norm(a + t[:, None] * ab - p, axis=1)
 
-    d0 = to_segments(change.lo)
+    d0 = to_segments(lo)
     j0 = int(np.flatnonzero(d0 <= d0.min() + WINDOW_SLACK)[0])
-    d1 = to_segments(change.hi)[j0:]
+    d1 = to_segments(hi)[j0:]
     if d1.min() > REACH_TOL:
         return None
     j1 = j0 + int(np.flatnonzero(d1 <= d1.min() + WINDOW_SLACK)[-1]) + 1

@@ -48,6 +48,12 @@ MERGE_AMP_TOL = 1e-3
 # A rejected fold label at which the run turns in V, with no +1 crossing within this many
 # points of it, is a reversal of the continuation, not a fold of the orbit.
 REVERSAL_CLEARANCE = 3
+# An orbit with a multiplier this close to the unit circle (||z| - 1|), far from any event
+# (NEAR_CLEARANCE points), is re-run: a zone narrower than one step can hide there
+# (slider-crank M = 3.36, mu1 = 0.062, R1 = 0.219, F = -0.049: a flip zone 0.3686-0.3710
+# between two sweep orbits, one of them at -0.9977).
+NEAR_CIRCLE = 5e-3
+NEAR_CLEARANCE = 2
 
 
 @dataclass(frozen=True)
@@ -55,8 +61,9 @@ class Change:
     """A stability change of a run that no label there explains, between points `lo` and
     `hi` of the run (hi = lo + 1 for a count change).
 
-    kind: ``LP``, ``PD``, ``TR`` (the crossing), or ``pair`` for a label whose multiplier
-    is on target with no count change around it (`label` is that label)."""
+    kind: ``LP``, ``PD``, ``TR`` (the crossing), ``pair`` for a label whose multiplier is
+    on target with no count change around it (`label` is that label), or ``near`` for an
+    orbit with a multiplier close to the circle (`near_kind` says which side)."""
 
     kind: str
     lo: int
@@ -64,6 +71,7 @@ class Change:
     counts_before: Counts | None
     counts_after: Counts | None
     label: Event | None = None
+    near_kind: str | None = None
 
     def bracket(self, run: ResonanceCurve) -> tuple[tuple[float, float], tuple[float, float]]:
         """(V, amplitude) pairs of the two orbits bracketing the change."""
@@ -148,7 +156,31 @@ def account_run(run: ResonanceCurve) -> RunAccount:
         open_crossings.remove(c)
         events.append(replace(label, counts_before=counts[c[0]], counts_after=counts[c[0] + 1]))
     pending = [Change(kind, k, k + 1, counts[k], counts[k + 1]) for k, kind, _ in open_crossings] + pairs
+    pending += _near_misses(run, counts, events, pending)
     return RunAccount(events, rejected, sorted(pending, key=lambda c: c.lo), reversal)
+
+
+def _near_misses(run: ResonanceCurve, counts, events, pending) -> list[Change]:
+    """Orbits with a non-trivial multiplier within NEAR_CIRCLE of the unit circle and no
+    event, label or count change within NEAR_CLEARANCE points: a zone both ends of which
+    lie within one step (out and back through -1 between two orbits) shows only so.
+    Each is pending as a ``near`` change over its two neighbouring steps."""
+    busy = {e.index for e in run.events} | {c.lo for c in pending} | {c.hi for c in pending}
+    out = []
+    for i, m in enumerate(run.multipliers):
+        if i == 0 or i == len(run.V) - 1 or counts[i] is None:
+            continue
+        z = stability.nontrivial(m)
+        z = z[np.abs(z) > 1e-3]
+        if z.size == 0 or np.min(np.abs(np.abs(z) - 1.0)) > NEAR_CIRCLE:
+            continue
+        if any(abs(i - j) <= NEAR_CLEARANCE for j in busy):
+            continue
+        near = complex(z[int(np.argmin(np.abs(np.abs(z) - 1.0)))])
+        kind = "TR" if abs(near.imag) > stability.REAL_TOL else ("LP" if near.real > 0 else "PD")
+        out.append(Change("near", i - 1, i + 1, counts[i - 1], counts[i + 1], near_kind=kind))
+        busy.add(i)
+    return out
 
 
 def merge_events(events: list[Event]) -> list[Event]:
