@@ -19,13 +19,13 @@ import pickle
 import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Callable
 
 import numpy as np
 
-from .analysis.events import FOLD_V_TOL, MERGE_TOL, account_run
+from .analysis.events import FOLD_V_TOL, MERGE_TOL, account_run, merge_events
 from .analysis.resonance import (Event, RejectedLabel, ResonanceCurve, Unresolved, chain_runs, combine_pieces,
                                  join_runs, slice_run, write_curve_csv)
 from .analysis.stability import COUNT_TOL, LABEL_TOL
@@ -35,7 +35,8 @@ from .codegen.catalog import catalog_entry
 from .codegen.constants import homotopy_constants, render_constants, sweep_constants
 from .fortfiles import ParseError, read_fort7, read_fort8, read_fort9
 from .parameters import ParameterTable
-from .relocation import EXTRA_STEPS, REFINE_FACTOR, STEP_MARGIN, Ledger, read_run, settle_run, write_constants
+from .relocation import (EXTRA_STEPS, REFINE_FACTOR, REFINE_NTST, STEP_MARGIN, Ledger, read_run, settle_run,
+                         write_constants)
 from .runner import AutoError, AutoInstall, build_executable, run_auto
 
 CSRC = Path(__file__).resolve().parent.parent / "csrc"
@@ -261,7 +262,9 @@ def compute_curve(
                 run_name = f"sweep{tag}" + ("-" if sign < 0 else "")
                 c2 = sweep_constants(layout, cont, V_min, V_max, amp_max, irs="UZ1")
                 c2 = c2.with_(**(sweep_overrides or {}))
-                c2 = c2.with_(DS=sign * abs(c2.DS))
+                # AUTO takes DS as its first step even above DSMAX: never past DSMAX here,
+                # so that every step of a sweep is at most DSMAX (the re-runs' budgets)
+                c2 = c2.with_(DS=sign * min(abs(c2.DS), c2.DSMAX))
                 sub, used = _sweep(model, params, c2, run_name, r1.s, raw, say, ledger, refine, workers)
                 for r in used:
                     raw_files.update({f"b.{r}": raw / f"b.{r}", f"s.{r}": raw / f"s.{r}", f"d.{r}": raw / f"d.{r}"})
@@ -333,16 +336,24 @@ def _settle_sweep(model, params, run, result, c2, raw, say, ledger, seed, attemp
         say(f"[{model.name}]   {result.name} turns at V = {run.V[reversal]:.6g} with no multiplier at +1: "
             f"restarting past it with smaller steps")
         past = _restart_past(model, params, run, reversal, result, c2, raw, say, ledger, attempt)
-    if past is None:
+    if past is None or past[0] == "turned":
         settled, _ = settle_run(model, params, run, result, c2, raw, say, ledger, seed=seed, workers=workers)
-        if reversal is not None:
+        folds = past[1] if past is not None else []
+        if folds:
+            # the turn is a fold after all: the finer re-run (steps and mesh) locates it
+            # where the sweep's mesh had the multipliers wrong
+            say(f"[{model.name}]   located: " + ", ".join(f"LP at V = {e.V:.6g}" for e in folds))
+            events = merge_events(sorted(settled.events + [replace(e, index=reversal - 1, between=True) for e in folds],
+                                         key=lambda e: (e.index, e.between)))
+            settled = settled.with_events(events)
+        elif reversal is not None:
             settled = settled.with_events(settled.events, settled.rejected, settled.unresolved + [Unresolved(
                 "reversal", (float(run.V[reversal - 1]), float(run.V[reversal])),
                 (float(run.amplitude[reversal - 1]), float(run.amplitude[reversal])), None, None, result.name,
                 "the continuation turns in V where no multiplier is near +1, also with smaller steps; "
                 "the curve after it is kept as AUTO continued it")])
-        return settled, [result.name]
-    bridge, bridge_name, r3, run3 = past
+        return settled, [result.name] + ([past[2]] if past is not None else [])
+    _, bridge, bridge_name, r3, run3 = past
     cut, _ = settle_run(model, params, slice_run(run, 0, reversal), result, c2, raw, say, ledger, seed=seed,
                         workers=workers)
     label = next(e for e in run.events if e.index == reversal)
@@ -356,10 +367,13 @@ def _settle_sweep(model, params, run, result, c2, raw, say, ledger, seed, attemp
 
 
 def _restart_past(model, params, run, reversal, result, c2, raw, say, ledger, attempt):
-    """Re-run the stretch before a reversal with DSMAX / REFINE_FACTOR; where the re-run
-    goes on past the reversal's V (it does not turn there), sweep on from its last orbit.
-    Returns (bridge, its run name, the new sweep's AUTO result, its run) -- the bridge
-    from the reversal's last good orbit on -- or None when the re-run turns there too."""
+    """Re-run the stretch before a reversal with DSMAX / REFINE_FACTOR on the re-runs'
+    mesh (`relocation.REFINE_NTST`).  Where the re-run goes on past the reversal's V (it
+    does not turn there), sweep on from its last orbit: returns ("passed", bridge, its
+    run name, the new sweep's AUTO result, its run) -- the bridge from the reversal's
+    last good orbit on.  Where it turns there too, returns ("turned", the folds it
+    confirmed there, its run name): on the finer mesh a wrong multiplier may come right.
+    None when no re-run could be made."""
     labels = [(p, lab) for p, lab in sorted((abs(s.point), s.label) for s in read_fort8(result.s, allow_empty=True))
               if p <= int(run.point[reversal - 1])]
     if not labels:
@@ -371,7 +385,8 @@ def _restart_past(model, params, run, reversal, result, c2, raw, say, ledger, at
     base = result.name.split(".")[0]
     tag = f"{base}.past{attempt}"
     sign = 1.0 if c2.DS > 0 else -1.0                 # the sweep's way (see relocation._relocate)
-    c = c2.with_(IRS=lab, DS=sign * dsmax, DSMAX=dsmax, NMX=nmx, NPR=nmx)
+    c = c2.with_(IRS=lab, DS=sign * dsmax, DSMAX=dsmax, NMX=nmx, NPR=nmx,
+                 NTST=max(REFINE_NTST, int(c2.settings.get("NTST", 0))))
     try:
         rb = run_auto(model.executable, write_constants(raw / f"c.in.{tag}", c), raw, tag, restart=result.s)
         ledger.add(rb)
@@ -379,10 +394,11 @@ def _restart_past(model, params, run, reversal, result, c2, raw, say, ledger, at
     except (AutoError, ParseError):
         return None
     heading = np.sign(run.V[reversal] - run.V[reversal - 1])
-    if len(bridge.V) < 2 or not np.max(heading * (bridge.V - run.V[reversal])) > FOLD_V_TOL * abs(run.V[reversal]):
-        return None
-    if account_run(bridge).reversal is not None:
-        return None
+    account = account_run(bridge)
+    if len(bridge.V) < 2 or not np.max(heading * (bridge.V - run.V[reversal])) > FOLD_V_TOL * abs(run.V[reversal]) \
+            or account.reversal is not None:
+        near = abs(run.V[reversal] - run.V[reversal - 1]) + FOLD_V_TOL * abs(run.V[reversal])
+        return "turned", [e for e in account.events if e.type == "LP" and abs(e.V - run.V[reversal]) <= near], tag
     # the bridge from the reversal's last good orbit on; a sweep from its end (its last
     # label, the EP at NMX) goes on with the sweep's own steps
     j0 = int(np.argmin(np.hypot(bridge.V - run.V[reversal - 1], bridge.amplitude - run.amplitude[reversal - 1])))
@@ -393,7 +409,7 @@ def _restart_past(model, params, run, reversal, result, c2, raw, say, ledger, at
     ledger.add(r3)
     run3 = _within_stops(read_run(model, params, r3, name), c2)
     # the bridge's own labels are the sweeps' events met again, or the reversal's
-    return slice_run(bridge, j0, len(bridge.V)).with_events([], [], []), tag, r3, run3
+    return "passed", slice_run(bridge, j0, len(bridge.V)).with_events([], [], []), tag, r3, run3
 
 
 def seed_speeds(V_min: float, V_max: float, n_seeds: int) -> list[float]:

@@ -62,8 +62,12 @@ RERUN_WORKERS = os.cpu_count() or 1
 # A re-run reached a sweep orbit when it passes within this fraction of the run's extent
 # in V and amplitude of it.
 REACH_TOL = 2e-3
-# Re-run points within this (same units) of the nearest one count as equally near.
-WINDOW_SLACK = 2e-4
+# Re-run segments within this (same units) of the nearest one count as equally near: the
+# re-runs' finer mesh moves a large orbit's amplitude (a maximum over the mesh) by up to
+# 1e-4, a few 1e-4 of a curve's extent (slider-crank M = 4.27, mu1 = 0.139, R1 = 0.26,
+# F = 0.024: a fold at amplitude 0.21026 on NTST 80 between sweep orbits at 0.21010 and
+# 0.21018 on NTST 40).
+WINDOW_SLACK = 1e-3
 
 
 @dataclass
@@ -215,13 +219,22 @@ def _relocate(model, params: dict, run: ResonanceCurve, group: list[Change], run
                         NMX=nmx, NPR=1, NTST=max(REFINE_NTST, int(constants.settings.get("NTST", 0))), EPSS=epss)
     say(f"[{model.name}] {what} between V = {v0:.6g} and {v1:.6g}, no AUTO label: re-run {tag} "
         f"from label {lab} with DSMAX = {dsmax:.3g}, at most {nmx} steps")
-    try:
-        result = run_auto(model.executable, write_constants(raw / f"c.in.{tag}", c), raw, tag, restart=restart)
-        ledger.add(result)
-        sub = read_run(model, params, result, tag)
-    except (AutoError, ParseError) as err:
-        return unresolved(f"re-run {tag} failed: {str(err).splitlines()[0]}")
-    window = _window(run, lo, hi, sub, scale)
+    window = None
+    for attempt in range(2):
+        # AUTO may shorten its steps well below DSMAX near a sharp fold: a re-run that
+        # spends its budget short of the bracket's end goes again with four times as many
+        if attempt:
+            nmx *= 4
+            c = c.with_(NMX=nmx)
+        try:
+            result = run_auto(model.executable, write_constants(raw / f"c.in.{tag}", c), raw, tag, restart=restart)
+            ledger.add(result)
+            sub = read_run(model, params, result, tag)
+        except (AutoError, ParseError) as err:
+            return unresolved(f"re-run {tag} failed: {str(err).splitlines()[0]}")
+        window = _window(run, lo, hi, sub, scale)
+        if window is not None or len(sub.V) < nmx:
+            break
     if window is None:
         return unresolved(f"re-run {tag} did not reach the bracket within {nmx} steps")
     j0, j1 = window
@@ -270,6 +283,7 @@ def _relocate(model, params: dict, run: ResonanceCurve, group: list[Change], run
                                                 f"V = {w0:.6g} and {w1:.6g} is not there in re-run {tag} (NTST "
                                                 f"{c.settings['NTST']}, DSMAX {dsmax:.3g}: {fine[0]} -> {fine[1]})"))
             say(f"[{model.name}]   no {x.kind} there with finer steps and mesh: the coarser run's counts were off")
+    found = Found(merge_events(found.events), found.rejected, list(dict.fromkeys(found.unresolved)))
     if found.events:
         say(f"[{model.name}]   located: " + ", ".join(f"{e.type} at V = {e.V:.6g}" for e in found.events))
     return found

@@ -14,7 +14,8 @@ cannot land on the event again instead of stepping past it), on a mesh of SIDE_N
 7e-5 over the whole family (on the sweeps' NTST 40 mesh they differ by up to 1.2e-2 next
 to sharp folds, where the multiplier near +1 changes fast along the branch).
 
-The step h is the smallest of `H_LADDER` (doubling from 1e-5 to 6.4e-4, then `H_MAX`) at
+The step h is the smallest of `H_LADDER` (doubling from 1e-5 to 6.4e-4, then `H_MAX`;
+from an eighth of the distance for an event within 8e-5 of another, `ladder`) at
 which the two side orbits have different counts (`stability.count`) and every
 non-trivial multiplier of both lies at least MARGIN = 1e-3 from the unit circle:
 measurably off it, 100 times COUNT_TOL and 15 times the largest AUTO-scipy difference.
@@ -190,10 +191,20 @@ def _side(func, n, step) -> Side:
                 count_reduced(eig).as_tuple(), clearance(stability.nontrivial(multipliers)), clearance(eig))
 
 
+def ladder(nearest: float) -> tuple[float, ...]:
+    """`H_LADDER`, started lower for an event within 8e-5 (in V and amplitude) of another
+    one: from a step of an eighth of that distance (a flip next to a fold, 1e-5 apart)."""
+    if not nearest < 8 * H_LADDER[0]:
+        return H_LADDER
+    h0 = max(nearest / 8, 1e-9)
+    return tuple(h0 * 2 ** k for k in range(64) if h0 * 2 ** k < H_LADDER[0]) + H_LADDER
+
+
 def check_event_sides(model_name: str, event, raw: Path, lib: Path, work: Path, V_range,
-                      install: AutoInstall | None = None) -> SideCheck:
+                      install: AutoInstall | None = None, nearest: float = math.inf) -> SideCheck:
     """The side orbits of `event` of a curve whose raw files are in `raw` (see the module
-    docstring for the choice of h); errors are returned in `SideCheck.error`."""
+    docstring for the choice of h; `nearest` is the distance to the nearest other event,
+    see `ladder`); errors are returned in `SideCheck.error`."""
     model = prepare_model(model_name, install)
     n = model.layout.ndim - 2
     func = NativeFunc(lib, model.layout.ndim, model.layout.npar)
@@ -203,7 +214,7 @@ def check_event_sides(model_name: str, event, raw: Path, lib: Path, work: Path, 
     check = SideCheck(event.type, event.V, event.amplitude, counts(event.counts_before), counts(event.counts_after))
     tried = []
     try:
-        for h in H_LADDER:
+        for h in ladder(nearest):
             minus = _step(model, event, restart, SIDE_NTST, h, -1, V_range, work)
             plus = _step(model, event, restart, SIDE_NTST, h, +1, V_range, work)
             cm, cp = (clearance(stability.nontrivial(s[3])) for s in (minus, plus))
@@ -242,6 +253,12 @@ def run_sides(model: str, events: list, raw: str, lib: str, work: str, V_range, 
     os.environ["OMP_NUM_THREADS"] = "1"
     t = time.perf_counter()
     install = AutoInstall.locate(auto_dir)
-    sides = tuple(check_event_sides(model, e, Path(raw), Path(lib), Path(work) / str(k), V_range, install)
+
+    def nearest(k, e):
+        return min((math.hypot(o.V - e.V, o.amplitude - e.amplitude) for j, o in enumerate(events)
+                    if j != k and o.piece == e.piece), default=math.inf)
+
+    sides = tuple(check_event_sides(model, e, Path(raw), Path(lib), Path(work) / str(k), V_range, install,
+                                    nearest(k, e))
                   for k, e in enumerate(events))
     return sides, time.perf_counter() - t

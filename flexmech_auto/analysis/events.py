@@ -41,9 +41,10 @@ from .stability import LABEL_TOL, Counts
 # the issue was 6e-4 short of its neighbour.
 FOLD_V_TOL = 1e-4
 # The same event met by two runs (a sweep and a re-run over the same stretch) is one:
-# same type, V within MERGE_TOL and amplitude within MERGE_AMP_TOL, relative (the
-# amplitude is a maximum over the mesh, and re-runs use a finer mesh).
-MERGE_TOL = 1e-5
+# same type, V within MERGE_TOL and amplitude within MERGE_AMP_TOL, relative (re-runs use
+# a finer mesh: a fold moves by up to 1e-5 in V, relative, from NTST 40 to 80, and the
+# amplitude, a maximum over the mesh, by up to 1e-4).
+MERGE_TOL = 5e-5
 MERGE_AMP_TOL = 1e-3
 # A rejected fold label at which the run turns in V, with no +1 crossing within this many
 # points of it, is a reversal of the continuation, not a fold of the orbit.

@@ -100,7 +100,7 @@ def test_a_fold_label_with_a_complex_multiplier_where_the_run_turns_back_is_a_re
 
 def test_the_same_fold_met_by_a_sweep_and_a_rerun_is_kept_once():
     a = Event("LP", 0.8034051, 0.21, np.zeros(0, complex), 5, "sweep")
-    b = Event("LP", 0.8034052, 0.2101, np.zeros(0, complex), 5, "sweep.r1", between=True)
+    b = Event("LP", 0.8034081, 0.2101, np.zeros(0, complex), 5, "sweep.r1", between=True)
     c = Event("PD", 0.8034052, 0.2101, np.zeros(0, complex), 5, "sweep.r1", between=True)
     assert merge_events([a, b, c]) == [a, c]
 
