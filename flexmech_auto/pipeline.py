@@ -280,7 +280,9 @@ def compute_curve(
         raise ValueError(f"no periodic orbit of {name} with {amp_name} <= {amp_max:g} was found at the seed speeds "
                          f"{', '.join(f'{v:.4g}' for v in seeds)}; raise --amp-max or change the range")
     for r in ledger.names:                      # every AUTO run of the call keeps its raw files
-        raw_files.setdefault(f"b.{r}", raw / f"b.{r}")
+        for kind in "bsd":
+            if (raw / f"{kind}.{r}").is_file():
+                raw_files.setdefault(f"{kind}.{r}", raw / f"{kind}.{r}")
     curve = combine_pieces(pieces, raw=raw_files)
     say(f"[{name}] {len(curve.V)} points in {len(pieces)} piece(s), {len(curve.events)} events, "
         f"{len(curve.rejected)} labels rejected, {len(curve.unresolved)} unresolved; {ledger.runs} AUTO runs "

@@ -25,11 +25,12 @@ COUNT_TOL = 1e-5
 # FLOWKM returns exact zeros for real multipliers).
 REAL_TOL = 1e-10
 # An AUTO label is accepted only when its critical multiplier lies within LABEL_TOL of
-# where its type puts it: |z - 1| for LP and BP, |z + 1| for PD, ||z| - 1| for TR.  At a
-# located event AUTO's multiplier is within 1e-4 of the point on the circle (measured
-# over the regression family of tests/test_events_family.py: 99 % of accepted labels
-# below 1e-4, the largest 6e-3 at a fold of a four-bar); labels the issue reports as
-# false are 0.14 (a reversal) to 0.74 (an unconverged fold) away.
+# where its type puts it: |z - 1| for LP and BP, |z + 1| for PD, ||z| - 1| for TR.
+# Measured: the paper's events at amplitudes <= 0.15 lie within 9e-5 of it, the accepted
+# labels of the regression family (tests/test_events_family.py) within 8.4e-3 (NTST 40's
+# multipliers near sharp large-amplitude folds); the false labels of the issue are 0.06
+# (0.988 +- 0.058i), 0.14 (the "17 times" fold) and 0.74 (0.264) away.  A label just
+# outside is not lost: its count change is re-run and located on a finer mesh.
 LABEL_TOL = 1e-2
 # Where each event type puts its critical multiplier.
 TARGET = {"LP": 1.0, "BP": 1.0, "PD": -1.0}
