@@ -245,12 +245,12 @@ class Mechanism:
     @property
     def parameter_names(self) -> tuple[str, ...]:
         """Names of the parameters, in declaration order."""
-        return tuple(p.name for p in self.parameters)
+        return self.parameter_table().names
 
     @property
     def defaults(self) -> dict[str, float]:
         """``{name: default}`` for every parameter, in declaration order."""
-        return {p.name: float(p.default) for p in self.parameters}
+        return self.parameter_table().defaults
 
     def parameter(self, name: str) -> Parameter:
         """The parameter called `name`.
