@@ -7,12 +7,12 @@ import os
 from pathlib import Path
 
 import matplotlib
+import numpy as np
+# Figures drawn on their own Agg canvas (no pyplot, no backend state): a tenth of a
+# second less for every `flexmech curve`, and safe in worker processes.
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from .analysis.resonance import EVENT_MEANING, ResonanceCurve  # noqa: E402
+from .analysis.resonance import EVENT_MEANING, ResonanceCurve
 
 EVENT_MARKERS = {"LP": ("v", "tab:red"), "PD": ("s", "tab:blue"), "TR": ("D", "tab:green"), "BP": ("x", "k")}
 
@@ -55,7 +55,6 @@ def save_figure(fig, path: Path) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.stem}.tmp{os.getpid()}{path.suffix}")
     fig.savefig(tmp, dpi=150, bbox_inches="tight")
-    plt.close(fig)
     os.replace(tmp, path)
     return path
 
@@ -63,8 +62,9 @@ def save_figure(fig, path: Path) -> Path:
 def plot_resonance_curves(curves: list[ResonanceCurve], path: Path, title: str, labels: list[str] | None = None,
                           beam_limit: float | None = 0.15) -> Path:
     """Amplitude max|gamma| vs V for several curves on one axes (paper Fig. 4)."""
-    fig, ax = plt.subplots(figsize=(7.5, 5.0))
-    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    fig = Figure(figsize=(7.5, 5.0))
+    ax = fig.subplots()
+    colors = matplotlib.rcParams["axes.prop_cycle"].by_key()["color"]
     for k, curve in enumerate(curves):
         label = labels[k] if labels else ", ".join(f"{n} = {v:g}" for n, v in curve.parameters.items() if n == "R1")
         draw_curve(ax, curve, colors[k % len(colors)], label)
@@ -91,7 +91,8 @@ def plot_boundaries(boundaries, zones, path: Path, title: str, label_R1: float |
     """Instability zones in the (V, R1) plane (paper Fig. 5): loci as lines (J: folds,
     P: period doublings), sweep events as markers, unstable stretches of each sweep
     curve shaded by kind, and the events of the curve nearest `label_R1` labelled."""
-    fig, ax = plt.subplots(figsize=(7.5, 5.5))
+    fig = Figure(figsize=(7.5, 5.5))
+    ax = fig.subplots()
     R1s = sorted({z.R1 for z in zones} | {p.R1 for p in boundaries.points})
     step = (R1s[-1] - R1s[0]) / max(len(R1s) - 1, 1) if len(R1s) > 1 else 0.01
     for z in zones:
@@ -124,8 +125,9 @@ def plot_boundaries(boundaries, zones, path: Path, title: str, label_R1: float |
 def plot_experiment(cases, rig, path: Path, title: str) -> Path:
     """Resonance curves in physical units (paper Fig. 6): crank speed in rpm against the
     rod's mid-span deflection in inches (gamma L: the one mode is 1 at mid-span)."""
-    fig, ax = plt.subplots(figsize=(7.5, 5.0))
-    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    fig = Figure(figsize=(7.5, 5.0))
+    ax = fig.subplots()
+    colors = matplotlib.rcParams["axes.prop_cycle"].by_key()["color"]
     to_rpm = rig.rpm_from_V(1.0)
     to_in = rig.deflection(1.0, "in")
     for k, case in enumerate(cases):
