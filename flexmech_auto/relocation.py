@@ -189,6 +189,8 @@ def _relocate(model, params: dict, run: ResonanceCurve, group: list[Change], run
         say(f"[{model.name}]   {what} between V = {v0:.6g} and {v1:.6g} not located: {reason}")
         out = Found([], [], [])
         for c in group:
+            if c.kind == "near":      # only a suspicion, no count change: nothing to report
+                continue
             (w0, w1), (b0, b1) = c.bracket(run)
             out.unresolved.append(Unresolved(_kind(c), (w0, w1), (b0, b1),
                                              c.counts_before, c.counts_after, run_name, reason))
@@ -238,7 +240,7 @@ def _relocate(model, params: dict, run: ResonanceCurve, group: list[Change], run
     if window is None:
         return unresolved(f"re-run {tag} did not reach the bracket within {nmx} steps")
     j0, j1 = window
-    account = account_run(sub)
+    account = account_run(sub, near_misses=False)
     found = Found([e for e in account.events if j0 <= e.index <= j1],
                   [r for r in account.rejected if j0 <= _index_of(sub, r) <= j1], [])
     inner = group_changes([x for x in account.pending if j0 <= x.lo and x.hi <= j1])

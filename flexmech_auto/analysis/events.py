@@ -117,9 +117,11 @@ def _turns_near(run: ResonanceCurve, i: int) -> bool:
     return any(0 < k < len(run.V) - 1 and dv[k - 1] * dv[k] < 0 for k in (i - 1, i, i + 1))
 
 
-def account_run(run: ResonanceCurve) -> RunAccount:
+def account_run(run: ResonanceCurve, near_misses: bool = True) -> RunAccount:
     """Sort out one AUTO run: its labels (the candidate `run.events` of `resonance_curve`)
-    against the crossings its multiplier counts show."""
+    against the crossings its multiplier counts show.  `near_misses` adds the orbits
+    whose multiplier comes close to the circle and turns away (`_near_misses`): for a
+    sweep, not for the short re-runs of its changes, whose steps are far smaller."""
     counts = run.counts
     open_crossings = []           # [k, kind, direction]: between points k and k + 1
     for k in range(len(run.V) - 1):
@@ -157,27 +159,35 @@ def account_run(run: ResonanceCurve) -> RunAccount:
         open_crossings.remove(c)
         events.append(replace(label, counts_before=counts[c[0]], counts_after=counts[c[0] + 1]))
     pending = [Change(kind, k, k + 1, counts[k], counts[k + 1]) for k, kind, _ in open_crossings] + pairs
-    pending += _near_misses(run, counts, events, pending)
+    if near_misses:
+        pending += _near_misses(run, counts, events, pending)
     return RunAccount(events, rejected, sorted(pending, key=lambda c: c.lo), reversal)
 
 
 def _near_misses(run: ResonanceCurve, counts, events, pending) -> list[Change]:
-    """Orbits with a non-trivial multiplier within NEAR_CIRCLE of the unit circle and no
-    event, label or count change within NEAR_CLEARANCE points: a zone both ends of which
-    lie within one step (out and back through -1 between two orbits) shows only so.
-    Each is pending as a ``near`` change over its two neighbouring steps."""
+    """Orbits where a non-trivial multiplier comes within NEAR_CIRCLE of the unit circle
+    and turns away, with no event, label or count change within NEAR_CLEARANCE points: a
+    zone both ends of which lie within one step (out and back through -1 between two
+    orbits) shows only so.  Each is pending as a ``near`` change over its two
+    neighbouring steps."""
     busy = {e.index for e in run.events} | {c.lo for c in pending} | {c.hi for c in pending}
-    out = []
-    for i, m in enumerate(run.multipliers):
-        if i == 0 or i == len(run.V) - 1 or counts[i] is None:
-            continue
-        z = stability.nontrivial(m)
+
+    def gap(i):
+        z = stability.nontrivial(run.multipliers[i])
         z = z[np.abs(z) > 1e-3]
-        if z.size == 0 or np.min(np.abs(np.abs(z) - 1.0)) > NEAR_CIRCLE:
+        return (np.inf, None) if z.size == 0 else (float(np.min(np.abs(np.abs(z) - 1.0))),
+                                                   complex(z[int(np.argmin(np.abs(np.abs(z) - 1.0)))]))
+
+    gaps = [gap(i)[0] for i in range(len(run.V))]
+    out = []
+    for i in range(1, len(run.V) - 1):
+        # a multiplier that comes within NEAR_CIRCLE of the circle and turns away there
+        # (a strict minimum of its distance): not one that creeps along it
+        if counts[i] is None or not gaps[i] <= NEAR_CIRCLE or not gaps[i] < min(gaps[i - 1], gaps[i + 1]):
             continue
         if any(abs(i - j) <= NEAR_CLEARANCE for j in busy):
             continue
-        near = complex(z[int(np.argmin(np.abs(np.abs(z) - 1.0)))])
+        near = gap(i)[1]
         kind = "TR" if abs(near.imag) > stability.REAL_TOL else ("LP" if near.real > 0 else "PD")
         out.append(Change("near", i - 1, i + 1, counts[i - 1], counts[i + 1], near_kind=kind))
         busy.add(i)
