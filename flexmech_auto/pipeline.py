@@ -32,8 +32,8 @@ from .analysis.stability import COUNT_TOL, LABEL_TOL
 from .atomic import write_atomic as _atomic
 from .atomic import write_text_atomic
 from .codegen.catalog import catalog_entry
-from .codegen.constants import homotopy_constants, render_constants, sweep_constants
-from .fortfiles import ParseError, read_fort7, read_fort8, read_fort9
+from .codegen.constants import homotopy_constants, sweep_constants
+from .fortfiles import ParseError, read_fort7, read_fort8
 from .parameters import ParameterTable
 from .relocation import (EXTRA_STEPS, REFINE_FACTOR, REFINE_NTST, STEP_MARGIN, Ledger, read_run, settle_run,
                          write_constants)

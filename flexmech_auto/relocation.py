@@ -28,7 +28,7 @@ from typing import Callable
 import numpy as np
 
 from .analysis.events import Change, account_run, merge_events
-from .analysis.resonance import Event, RejectedLabel, ResonanceCurve, Unresolved, resonance_curve
+from .analysis.resonance import RejectedLabel, ResonanceCurve, Unresolved, resonance_curve
 from .atomic import write_text_atomic
 from .codegen.constants import AutoConstants, render_constants
 from .fortfiles import ParseError, read_fort7, read_fort8, read_fort9
@@ -182,7 +182,6 @@ def _relocate(model, params: dict, run: ResonanceCurve, group: list[Change], run
     distance, at every depth."""
     lo, hi = group[0].lo, max(c.hi for c in group)
     v0, v1 = float(run.V[lo]), float(run.V[hi])
-    a0, a1 = float(run.amplitude[lo]), float(run.amplitude[hi])
     what = " and ".join(_what(c) for c in group)
 
     def unresolved(reason: str) -> Found:

@@ -6,12 +6,9 @@ Energies, constraints and rigid assembly only; the equations of motion come from
 
 from __future__ import annotations
 
-import math
-from typing import Mapping
-
 import sympy as sp
 
-from ..parameters import GRASHOF_TOL, check_four_bar  # noqa: F401  (re-exported)
+from ..parameters import check_four_bar  # noqa: F401 -- re-exported: tests and users import it here
 from .base import Mechanism, Parameter, frame_velocity, integrate_over_span
 # Shared with the slider-crank: the modal coordinate names and the energy tidying.
 from .slider_crank import _modal_names, _tidy_energy
