@@ -111,3 +111,26 @@ def test_label_tolerance_separates_the_issues_false_labels_from_located_ones():
     for z in (0.264, 0.86, 1.14, 0.94 + 0.30j, 0.94 + 0.04j):
         assert stability.distance("LP", z) > stability.LABEL_TOL
     assert stability.distance("PD", -1.00007) < stability.LABEL_TOL
+
+
+def test_a_curve_with_its_events_rejected_labels_and_unresolved_changes_survives_disk(tmp_path):
+    # write_curve_outputs then load_curve: points, multipliers (hence counts), the events
+    # with their counts either side, the rejected labels and the unresolved brackets
+    from flexmech_auto.analysis.resonance import RejectedLabel, Unresolved
+    from flexmech_auto.pipeline import load_curve, write_curve_outputs
+    V = [0.70, 0.75, 0.80, 0.78, 0.74]
+    m = [_mults(0.8, 0.7), _mults(0.95, 0.7), _mults(1.0 + 2e-6, 0.7), _mults(1.2, 0.7), _mults(1.5, 0.7)]
+    run = _run(V, [0.1, 0.15, 0.2, 0.25, 0.3], m, labels=[("LP", 2)])
+    acc = account_run(run)
+    rejected = [RejectedLabel("PD", 0.77, 0.22, "sweep", 12, "critical multiplier 0.5 is 1.5 from -1", -0.5 + 0j)]
+    unresolved = [Unresolved("PD", (0.78, 0.74), (0.25, 0.3), Counts(1, 0, 0), Counts(1, 1, 0), "sweep.r1", "why")]
+    curve = run.with_events(acc.events, rejected, unresolved)
+    write_curve_outputs(curve, tmp_path, request={"x": 1})
+    back = load_curve(tmp_path)
+    np.testing.assert_array_equal(back.V, curve.V)
+    assert back.counts == curve.counts and list(back.stable) == list(curve.stable)
+    assert [(e.type, e.V, e.counts_before, e.counts_after) for e in back.events] == \
+        [(e.type, e.V, e.counts_before, e.counts_after) for e in curve.events]
+    assert back.rejected == rejected and back.unresolved == unresolved
+    header = (tmp_path / "curve.csv").read_text().splitlines()[0]
+    assert header == "V,amplitude,stable,n_plus,n_minus,n_complex,branch,point,piece"
