@@ -46,6 +46,8 @@ REFINE_NTST = 80
 # few steps of the round before.
 REFINE_FACTOR = 8.0
 REFINE_DEPTH = 5
+# Changes this many steps apart or closer are re-run together.
+GROUP_GAP = 3
 # A re-run locates its special points to this fraction of its largest step.
 EPSS_PER_STEP = 1e-3
 # Steps a re-run may take: REFINE_FACTOR times the sweep's steps from the restart orbit
@@ -156,11 +158,12 @@ def settle_run(model, params: dict, run: ResonanceCurve, result, constants: Auto
 
 
 def group_changes(changes: list[Change]) -> list[list[Change]]:
-    """Pending changes whose brackets touch or overlap (a flip and a fold on neighbouring
-    steps), in groups that one re-run covers."""
+    """Pending changes whose brackets lie within GROUP_GAP steps of one another (a flip and
+    a fold on neighbouring steps, the flickering counts of a large orbit on the sweep's
+    mesh), in groups that one re-run covers."""
     groups: list[list[Change]] = []
     for c in sorted(changes, key=lambda c: (c.lo, c.hi)):
-        if groups and c.lo <= max(g.hi for g in groups[-1]):
+        if groups and c.lo <= max(g.hi for g in groups[-1]) + GROUP_GAP:
             groups[-1].append(c)
         else:
             groups.append([c])
