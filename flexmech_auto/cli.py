@@ -280,3 +280,7 @@ def main(argv: list[str] | None = None) -> int:
     except (AutoError, ValueError) as err:
         print(f"flexmech: error: {err}", file=sys.stderr)
         return 2
+    except OSError as err:          # e.g. an --out that cannot be created: a file in the way, no permission
+        where = f" {err.filename}" if err.filename else ""
+        print(f"flexmech: error: cannot write{where}: {err.strerror or err}", file=sys.stderr)
+        return 2

@@ -200,6 +200,9 @@ def compute_curve(
     wall = time.perf_counter()
     entry = catalog_entry(name)
     cont = entry.continuation
+    if cont in values:
+        raise ValueError(f"{cont} is the crank speed the curve sweeps: give its range as V_min and V_max "
+                         f"(--V-min/--V-max), not a value of {cont}")
     if not (0 < V_min < V_max):
         raise ValueError(f"the crank-speed range needs 0 < V_min < V_max; got V_min={V_min}, V_max={V_max}")
     if not amp_max > 0:
@@ -542,6 +545,9 @@ def run_sweep(
     say = progress or (lambda m: None)
     entry = catalog_entry(name)
     homotopy = entry.homotopy
+    if entry.continuation in values:
+        raise ValueError(f"{entry.continuation} is the crank speed the curves sweep: give its range as V_min and "
+                         f"V_max (--V-min/--V-max), not a value of {entry.continuation}")
     if not (0 < V_min < V_max):
         raise ValueError(f"the crank-speed range needs 0 < V_min < V_max; got V_min={V_min}, V_max={V_max}")
     R1_values = list(dict.fromkeys(float(r) for r in R1_values))      # each crank length once, in order

@@ -24,6 +24,22 @@ def test_slider_crank_curve_refuses_bad_parameters(setting, words, capsys, tmp_p
     assert not (tmp_path / "out" / "raw").exists(), "AUTO must not have run"
 
 
+def test_slider_crank_curve_refuses_a_value_of_the_swept_speed(capsys, tmp_path):
+    # V is what the curve sweeps: --set V=0.5 was accepted and ignored
+    rc = main(["curve", "slider_crank", "--set", "V=0.5", "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert rc == 2 and "--V-min" in err and "V" in err
+    assert not (tmp_path / "out" / "raw").exists()
+
+
+def test_curve_says_in_one_line_when_its_out_directory_cannot_be_made(capsys, tmp_path):
+    (tmp_path / "a_file").write_text("in the way")
+    rc = main(["curve", "slider_crank", "--set", "R1=0.04", "--out", str(tmp_path / "a_file" / "out")])
+    err = capsys.readouterr().err
+    assert rc == 2 and err.startswith("flexmech: error: cannot write") and "a_file" in err
+    assert "Traceback" not in err and len(err.strip().splitlines()) == 1
+
+
 def test_curve_refuses_an_empty_speed_range(capsys, tmp_path):
     rc = main(["curve", "slider_crank", "--V-min", "1.0", "--V-max", "0.5", "--out", str(tmp_path)])
     assert rc == 2 and "V_min" in capsys.readouterr().err
