@@ -312,9 +312,11 @@ def _sweep(model: Model, params: dict, c2, run_name: str, seed: Path, raw: Path,
         say(f"[{model.name}]   {run_name}: {r2.stopped}; the piece ends at the last good point")
     run = _within_stops(read_run(model, params, r2, run_name), c2)
     if not refine:
-        account = account_run(run)
-        pending = [Unresolved(c.kind, *c.bracket(run), c.counts_before, c.counts_after, run_name, "not re-run (refine=False)")
-                   for c in account.pending]
+        # every count change and every on-target label without one stays unresolved; a
+        # multiplier that only comes near the circle claimed nothing
+        account = account_run(run, near_misses=False)
+        pending = [Unresolved(c.label.type if c.kind == "pair" else c.kind, *c.bracket(run), c.counts_before,
+                              c.counts_after, run_name, "not re-run (refine=False)") for c in account.pending]
         return run.with_events(account.events, account.rejected, pending), [run_name]
     return _settle_sweep(model, params, run, r2, c2, raw, say, ledger, seed, 1, workers)
 
