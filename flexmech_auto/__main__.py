@@ -1,4 +1,4 @@
 """`python -m flexmech_auto` is the `flexmech` command."""
-from .cli import main
+from .cli import command
 
-raise SystemExit(main())
+raise SystemExit(command())

@@ -8,8 +8,10 @@
 from __future__ import annotations
 
 import argparse
+import gc
 import math
 import sys
+import threading
 from pathlib import Path
 
 from . import __version__
@@ -57,14 +59,32 @@ def _cmd_generate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _plotting_ahead() -> threading.Thread:
+    """Import matplotlib and warm its fonts in a thread, while AUTO runs: a third of a
+    second of a warm `flexmech curve` that the user no longer waits for (bench/README.md).
+    Join it before plotting."""
+    def warm():
+        try:
+            from .plotting import warm_up
+            warm_up()
+        except Exception:   # the figure is drawn (and any error shown) in the main thread
+            pass
+    thread = threading.Thread(target=warm, name="flexmech-plotting", daemon=True)
+    thread.start()
+    return thread
+
+
 def _cmd_curve(args: argparse.Namespace) -> int:
     from .pipeline import compute_curve
-    from .plotting import plot_resonance_curves
 
     install = AutoInstall.locate(args.auto_dir)
     values = _parse_sets(args.set)
     out = Path(args.out)
+    plotting = _plotting_ahead()
     curve = compute_curve(args.model, values, args.V_min, args.V_max, out, amp_max=args.amp_max, install=install)
+    plotting.join()
+    from .plotting import plot_resonance_curves
+
     title = f"{args.model}: " + ", ".join(f"{k} = {v:g}" for k, v in curve.parameters.items() if k != "V")
     plot_resonance_curves([curve], out / "curve.png", title)
     for e in curve.events:
@@ -85,39 +105,77 @@ def _warn_unresolved(curve, where: str = "") -> None:
               f"(amplitude {u.amplitude[0]:.4g} to {u.amplitude[1]:.4g}) was not located: {u.reason}", file=sys.stderr)
 
 
-def _parse_range(text: str, default_step: float = 0.01) -> list[float]:
-    """``a:b`` (step 0.01) or ``a:b:step`` -> the grid a, a + step, ..., b."""
+def _parse_range(text: str) -> tuple[float, float]:
+    """``a:b`` -> (a, b), the crank-length range of a boundary map."""
     parts = text.split(":")
     try:
         nums = [float(x) for x in parts]
     except ValueError:
-        raise ValueError(f"--R1 takes a:b or a:b:step, got {text!r}") from None
-    if len(nums) not in (2, 3) or nums[1] <= nums[0] or (len(nums) == 3 and nums[2] <= 0):
-        raise ValueError(f"--R1 takes a:b or a:b:step with a < b and step > 0, got {text!r}")
-    step = nums[2] if len(nums) == 3 else default_step
-    n = int(math.floor((nums[1] - nums[0]) / step + 1e-9)) + 1     # never past b
-    return [round(nums[0] + k * step, 10) for k in range(n)]
+        raise ValueError(f"--R1 takes a range a:b, got {text!r}") from None
+    if len(nums) == 3:
+        raise ValueError(f"--R1 takes the range a:b (got {text!r}); for curves every STEP across it, "
+                         f"add --sweep STEP")
+    if len(nums) != 2 or not 0 < nums[0] < nums[1]:
+        raise ValueError(f"--R1 takes a range a:b with 0 < a < b, got {text!r}")
+    return nums[0], nums[1]
+
+
+def _grid(lo: float, hi: float, step: float) -> list[float]:
+    """lo, lo + step, ..., never past hi."""
+    if not step > 0:
+        raise ValueError(f"--sweep takes a step > 0, got {step}")
+    n = int(math.floor((hi - lo) / step + 1e-9)) + 1
+    return [round(lo + k * step, 10) for k in range(n)]
+
+
+def _boundary_bands(result, R1_range, V_range):
+    from .analysis.boundaries import unstable_zones
+    from .analysis.zones import follow_zones
+
+    zones = [z for c in result.curves for z in unstable_zones(c)]
+    return follow_zones(zones, result.loci, R1_range, V_range)
 
 
 def _cmd_boundaries(args: argparse.Namespace) -> int:
-    from .analysis.boundaries import unstable_zones
-    from .pipeline import compute_boundaries
-    from .plotting import plot_boundaries
+    from .pipeline import compute_boundaries, seed_crank_lengths
 
     install = AutoInstall.locate(args.auto_dir)
     values = _parse_sets(args.set)
-    grid = _parse_range(args.R1)
+    lo, hi = _parse_range(args.R1)
+    if args.seed_R1:
+        try:
+            seeds = [float(x) for x in args.seed_R1.split(",")]
+        except ValueError:
+            raise ValueError(f"--seed-R1 takes crank lengths separated by commas, got {args.seed_R1!r}") from None
+        outside = [r for r in seeds if not lo <= r <= hi]
+        if outside:
+            raise ValueError(f"--seed-R1 {outside} outside the --R1 range {lo:g}:{hi:g}")
+    else:
+        if args.seeds < 1:
+            raise ValueError(f"--seeds takes a number of seed curves >= 1, got {args.seeds}")
+        seeds = seed_crank_lengths(lo, hi, args.seeds)
+    sweep = _grid(lo, hi, args.sweep) if args.sweep is not None else None
     out = Path(args.out)
-    result = compute_boundaries(args.model, values, grid, args.V_min, args.V_max, out, amp_max=args.amp_max,
-                                workers=args.workers, install=install, scheduler=args.scheduler)
-    zones = [z for c in result.curves for z in unstable_zones(c)]
+    plotting = _plotting_ahead()
+    result = compute_boundaries(args.model, values, seeds, args.V_min, args.V_max, out, amp_max=args.amp_max,
+                                workers=args.workers, install=install, scheduler=args.scheduler, R1_range=(lo, hi),
+                                sweep_values=sweep)
+    bands = _boundary_bands(result, (lo, hi), (args.V_min, args.V_max))
+    plotting.join()
+    from .plotting import plot_boundaries
+
     title = f"{args.model}: instability zones, " + ", ".join(f"{k} = {v:g}" for k, v in values.items())
-    plot_boundaries(result, zones, out / "boundaries.png", title, label_R1=args.label_R1)
+    plot_boundaries(result, bands, out / "boundaries.png", title, label_R1=args.label_R1)
     for c in result.curves:
         _warn_unresolved(c, f" R1 = {c.parameters.get('R1', float('nan')):g}:")
     failed = [c for c in result.cases if c.status == "failed"]
-    print(f"{len(result.points)} sweep events, {len(result.loci)} loci; wrote {out / 'loci.csv'}, "
+    print(f"{len(result.curves)} curves ({len(result.seeds)} seeds: " + ", ".join(f"{r:g}" for r in result.seeds)
+          + f"), {len(result.points)} events, {len(result.loci)} loci; wrote {out / 'loci.csv'}, "
           f"{out / 'sweep_events.csv'}, {out / 'boundaries.png'}")
+    if sweep is not None:
+        print(f"cross-check sweep every {args.sweep:g}: {len(result.missed)} of its events on no locus of the seed "
+              "curves" + (" (each seeded a locus of its own): " + ", ".join(
+                  f"{p.label} at R1 = {p.R1:g}, V = {p.V:.5g}" for p in result.missed) if result.missed else ""))
     if failed:
         print(f"{len(failed)} cases failed: " + "; ".join(f"R1 = {c.R1:g}: {c.message}" for c in failed), file=sys.stderr)
         return 1
@@ -146,7 +204,6 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
 
 def _cmd_four_bar_study(args: argparse.Namespace) -> int:
     """Paper section 4.2: Fig. 8 (R1 = 0.04, 0.08), Fig. 9 (R1-V boundaries), Fig. 10 (R3)."""
-    from .analysis.boundaries import unstable_zones
     from .pipeline import compute_boundaries, compute_curve
     from .plotting import plot_boundaries, plot_resonance_curves
     from .reference import FOUR_BAR_FIG8, FOUR_BAR_FIG10
@@ -164,8 +221,8 @@ def _cmd_four_bar_study(args: argparse.Namespace) -> int:
     grid = [round(0.01 * k, 10) for k in range(1, 13)]
     bounds = compute_boundaries("four_bar", FOUR_BAR_FIG8["fixed"], grid, 0.2, 1.35, out / "fig9_boundaries",
                                 workers=args.workers, install=install)
-    zones = [z for c in bounds.curves for z in unstable_zones(c)]
-    plot_boundaries(bounds, zones, out / "fig9_boundaries.png",
+    bands = _boundary_bands(bounds, (grid[0], grid[-1]), (0.2, 1.35))
+    plot_boundaries(bounds, bands, out / "fig9_boundaries.png",
                     f"Four-bar instability zones, R3 = 0.7, R4 = 0.9, M = 2 (paper Fig. 9)\n{conventions}", label_R1=0.08)
     fig10 = []
     for R3 in FOUR_BAR_FIG10["R3"]:
@@ -245,7 +302,13 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("boundaries", help="R1-V stability boundaries: a sweep and AUTO loci (paper Fig. 5)")
     p.add_argument("model")
     p.add_argument("--set", action="append", metavar="NAME=VALUE", help="a model parameter (repeatable)")
-    p.add_argument("--R1", default="0.01:0.25", help="crank lengths a:b (step 0.01) or a:b:step")
+    p.add_argument("--R1", default="0.01:0.25", help="the crank-length range a:b of the map (default 0.01:0.25)")
+    p.add_argument("--seeds", type=int, default=4,
+                   help="seed curves spread over the range, whose events start the loci (default 4)")
+    p.add_argument("--seed-R1", dest="seed_R1", default=None, metavar="R1,R1,...",
+                   help="the seed curves' crank lengths instead of --seeds")
+    p.add_argument("--sweep", type=float, default=None, metavar="STEP",
+                   help="also a curve every STEP over the range, to cross-check the loci (e.g. 0.01)")
     p.add_argument("--V-min", dest="V_min", type=float, default=0.2)
     p.add_argument("--V-max", dest="V_max", type=float, default=1.4)
     p.add_argument("--amp-max", dest="amp_max", type=float, default=0.5)
@@ -270,6 +333,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="results/slider_crank")
     p.set_defaults(func=_cmd_slider_crank_study)
     return parser
+
+
+def command() -> int:
+    """The `flexmech` console script: `main`, then a quick exit.
+
+    Every result is written (atomically) by then.  Freezing the heap spares the
+    interpreter's final garbage collection over matplotlib's objects: 0.07 s of a 0.8 s
+    `flexmech curve` (bench/README.md)."""
+    code = main()
+    sys.stdout.flush()
+    gc.freeze()
+    return code
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -19,7 +19,7 @@ import pickle
 import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Callable
 
@@ -164,6 +164,7 @@ def compute_curve(
     n_seeds: int = DEFAULT_SEEDS,
     sweep_overrides: dict | None = None,
     workers: int | None = None,
+    seed_all: bool = False,
 ) -> ResonanceCurve:
     """One resonance curve of catalog model `name`, written to `out`.
 
@@ -190,6 +191,11 @@ def compute_curve(
         them.
     workers : int, optional
         AUTO re-runs in parallel (default: one per core).
+    seed_all : bool
+        Run every seed homotopy even where the sweep from V_min reaches V_max below
+        `amp_max` (the curve is then whole, and by default the further seeds are skipped);
+        a seed finds a branch that is not connected to that sweep (an isola) only if it
+        happens to start on one.
 
     Raises
     ------
@@ -233,13 +239,22 @@ def compute_curve(
         ledger.add(r)
         return r
 
-    # The further seeds' homotopies need nothing from the first seed's sweep: with a core
-    # to spare they run beside it, one after another.
-    pool = ThreadPoolExecutor(max_workers=1) if (workers or os.cpu_count() or 1) > 1 and len(seeds) > 1 else None
-    ahead = {k: pool.submit(homotopy, k) for k in range(1, len(seeds))} if pool else {}
+    # Seeds beyond the first look for pieces that the sweep from V_min cannot reach past
+    # an amplitude stop.  Where that sweep reaches V_max with no such stop, the curve is
+    # whole and they are not run (unless seed_all); otherwise their homotopies, which
+    # need nothing from one another, run together, one per core.
+    pool, ahead = None, {}
+    n_workers = workers or os.cpu_count() or 1
     try:
         for k, V_seed in enumerate(seeds):
             tag = "" if k == 0 else str(k)
+            if k == 1 and not seed_all and len(pieces) == 1 and _whole(pieces[0], V_min, V_max, amp_max):
+                say(f"[{name}]   the sweep from {cont} = {V_min:g} reached {cont} = {V_max:g} below the amplitude "
+                    f"stop: the curve is whole, no further seeds")
+                break
+            if k == 1 and n_workers > 1:
+                pool = ThreadPoolExecutor(max_workers=min(n_workers, len(seeds) - 1))
+                ahead = {j: pool.submit(homotopy, j) for j in range(1, len(seeds))}
             say(f"[{name}] seed {k}: homotopy {entry.homotopy} 0 -> {target:g} at {cont} = {V_seed:.4g}")
             r1 = ahead[k].result() if k in ahead else homotopy(k)
             raw_files[f"b.homotopy{tag}"] = r1.b
@@ -278,7 +293,7 @@ def compute_curve(
             say(f"[{name}]   piece {len(pieces) - 1}: {len(pieces[-1].V)} points, {len(pieces[-1].events)} events")
     finally:
         if pool is not None:
-            pool.shutdown(wait=True)
+            pool.shutdown(wait=True, cancel_futures=True)
     if not pieces:
         raise ValueError(f"no periodic orbit of {name} with {amp_name} <= {amp_max:g} was found at the seed speeds "
                          f"{', '.join(f'{v:.4g}' for v in seeds)}; raise --amp-max or change the range")
@@ -417,6 +432,15 @@ def _restart_past(model, params, run, reversal, result, c2, raw, say, ledger, at
     run3 = _within_stops(read_run(model, params, r3, name), c2)
     # the bridge's own labels are the sweeps' events met again, or the reversal's
     return "passed", slice_run(bridge, j0, len(bridge.V)).with_events([], [], []), tag, r3, run3
+
+
+def _whole(piece: ResonanceCurve, V_min: float, V_max: float, amp_max: float) -> bool:
+    """Whether a piece runs from V_min to V_max without reaching the amplitude stop (AUTO
+    locates its stop in V to about 1e-8; a run that ends within 1e-6 of the range short of
+    V_max, for any other reason, is not taken for whole)."""
+    pad = 1e-6 * (V_max - V_min)
+    return bool(len(piece.V) and piece.V[0] <= V_min + pad and piece.V[-1] >= V_max - pad
+                and np.max(piece.amplitude) < amp_max * (1 - 1e-9))
 
 
 def seed_speeds(V_min: float, V_max: float, n_seeds: int) -> list[float]:
@@ -622,7 +646,7 @@ def _request(values: dict, V_min: float, V_max: float, amp_max: float, n_seeds: 
 
 
 def compute_locus(model: Model, curve: ResonanceCurve, event: Event, bounds: dict, amp_max: float,
-                  out: Path, tag: str):
+                  out: Path, tag: str, workers: int = 1):
     """Continue the fold or period doubling `event` of `curve` in (V, R1), both ways.
 
     Returns (R1, V, amplitude) arrays along the locus, or None when AUTO could not start."""
@@ -639,11 +663,21 @@ def compute_locus(model: Model, curve: ResonanceCurve, event: Event, bounds: dic
     if not branches or len(branches[-1].lab) == 0 or branches[-1].lab[-1] == 0:
         return None
     last = int(branches[-1].lab[-1])
-    pieces = []
-    for sign in (+1, -1):
+
+    def way(sign):
         c = c0.with_(IRS=last, DS=sign * 0.005)
-        run = run_auto(model.executable, write_constants(out / f"c.in.{tag}.{'+' if sign > 0 else '-'}", c), out,
-                       f"{tag}.{'fw' if sign > 0 else 'bw'}", restart=start.s)
+        return run_auto(model.executable, write_constants(out / f"c.in.{tag}.{'+' if sign > 0 else '-'}", c), out,
+                        f"{tag}.{'fw' if sign > 0 else 'bw'}", restart=start.s)
+
+    # the two ways from the start need nothing from each other: with a core to spare
+    # they run side by side
+    if workers > 1:
+        with ThreadPoolExecutor(max_workers=2) as pool:
+            runs = list(pool.map(way, (+1, -1)))
+    else:
+        runs = [way(+1), way(-1)]
+    pieces = []
+    for sign, run in zip((+1, -1), runs):
         for b in read_fort7(run.b):
             cols = [b.column(entry.homotopy), b.column(entry.continuation), b.column(model.layout.amplitude_name)]
             bad = np.flatnonzero(~np.all(np.isfinite(cols), axis=0))
@@ -665,12 +699,38 @@ def compute_locus(model: Model, curve: ResonanceCurve, event: Event, bounds: dic
 
 @dataclass(frozen=True)
 class Boundaries:
-    """Sweep events and loci of one R1-V study (paper Fig. 5)."""
+    """Events, loci and curves of one R1-V study (paper Fig. 5).
+
+    `points` are the LP and PD events of every curve; `seeds` the crank lengths of the
+    curves whose events seeded the loci; `missed` the events of the other curves (a
+    cross-checking sweep) that no locus seeded from the seed curves explains: each of
+    them seeded a locus of its own."""
 
     points: list
     loci: list
     curves: list
     cases: list
+    seeds: tuple = ()
+    missed: list = field(default_factory=list)
+    fills: tuple = ()
+
+
+# Seed curves of a boundary map by default (`seed_crank_lengths`).
+DEFAULT_BOUNDARY_SEEDS = 4
+# Curves added where the loci's arrangement changes between curves: at most FILL_CURVES
+# in each of FILL_ROUNDS rounds, in intervals wider than FILL_MIN_GAP of the R1 range.
+FILL_CURVES = 6
+FILL_ROUNDS = 2
+FILL_MIN_GAP = 0.01
+
+
+def seed_crank_lengths(lo: float, hi: float, n: int = DEFAULT_BOUNDARY_SEEDS) -> list[float]:
+    """n crank lengths at the middles of n equal parts of [lo, hi] (rounded to 1e-4):
+    the seed curves of a boundary map.  For the paper's Fig. 5 range 0.01-0.25 they are
+    0.04, 0.10, 0.16, 0.22: every locus of that map crosses one of them."""
+    if not (0 < lo < hi) or n < 1:
+        raise ValueError(f"seed crank lengths need 0 < lo < hi and n >= 1; got lo={lo}, hi={hi}, n={n}")
+    return list(dict.fromkeys(round(lo + (k + 0.5) * (hi - lo) / n, 4) for k in range(n)))
 
 
 def compute_boundaries(
@@ -688,49 +748,102 @@ def compute_boundaries(
     scheduler: str | None = None,
     tol: float = 1e-3,
     R1_range: tuple[float, float] | None = None,
+    sweep_values=None,
+    fill: bool = True,
 ) -> Boundaries:
-    """Stability boundaries two ways: events of a sweep over `R1_values`, and AUTO loci
-    (ISW=2) continued from every event that no earlier locus passes within `tol` of.
+    """Stability boundaries in the (R1, V) plane: AUTO loci (ISW=2) continued from the
+    events of the seed curves at `R1_values`, over `R1_range` (default: the curves' own
+    range), each from an event that no earlier locus passes within `tol` of.
 
-    Writes ``sweep_events.csv`` and ``loci.csv`` in `out` (atomically); the curves are
-    in ``out/R1_*/`` and the loci's AUTO files in ``out/loci/``.  The loci run over
-    `R1_range` (default: the sweep's own range), so a few seed curves can map a wider
-    plane."""
-    from .analysis.boundaries import Locus, label_events, locus_of, write_loci_csv, write_sweep_events_csv
+    With `sweep_values`, curves at those crank lengths too (in the same parallel sweep):
+    a cross-check.  Their events that no seed locus explains are listed in `missed` and
+    seed loci of their own, after the seed curves'.  With `fill`, curves are added (in
+    `fills`) in every interval of R1 between the breakpoints of the loci's arrangement
+    that holds none (`analysis.zones.uncovered`), so that each zone is known there.
+
+    Writes ``sweep_events.csv`` (every curve's events) and ``loci.csv`` in `out`
+    (atomically); the curves are in ``out/R1_*/`` and the loci's AUTO files in
+    ``out/loci/``."""
+    from .analysis.boundaries import (Locus, label_events, locus_of, retraces, write_loci_csv,
+                                      write_sweep_events_csv)
+    from .analysis.zones import uncovered
 
     say = progress or (lambda m: None)
     out = Path(out)
     install = install or AutoInstall.locate()
-    curves, cases = run_sweep(name, values, R1_values, V_min, V_max, out, amp_max=amp_max, workers=workers,
+    seeds = list(dict.fromkeys(float(r) for r in R1_values))
+    checks = [float(r) for r in (sweep_values or ()) if float(r) not in seeds]
+    curves, cases = run_sweep(name, values, seeds + checks, V_min, V_max, out, amp_max=amp_max, workers=workers,
                               install=install, progress=progress, scheduler=scheduler)
     points = [p for c in curves for p in label_events(c)]
     _atomic(out / "sweep_events.csv", lambda path: write_sweep_events_csv(points, path))
     model = prepare_model(name, install)
     entry = model.entry
-    lo, hi = R1_range if R1_range is not None else (float(min(R1_values)), float(max(R1_values)))
+    every = seeds + checks
+    lo, hi = R1_range if R1_range is not None else (float(min(every)), float(max(every)))
     bounds = {entry.homotopy: (lo, hi), entry.continuation: (V_min, V_max)}
     loci: list = []
-    for curve in curves:
-        events = [e for e in curve.events if e.type in ("LP", "PD")]
-        for event, point in zip(events, label_events(curve)):
-            if locus_of(point, loci, tol) is not None:
-                continue
-            tag = f"locus{len(loci) + 1}"
-            say(f"[{name}] {tag}: continuing {point.label} ({event.type}) of {entry.homotopy} = {point.R1:g}, "
-                f"{entry.continuation} = {point.V:.5g} in ({entry.continuation}, {entry.homotopy})")
-            try:
-                found = compute_locus(model, curve, event, bounds, amp_max, out / "loci", tag)
-            except (AutoError, ParseError) as err:  # a locus AUTO cannot follow is reported, the rest go on
-                say(f"[{name}]   {tag} failed: {err}".splitlines()[0])
-                continue
-            if found is None:
-                say(f"[{name}]   {tag}: AUTO could not start the locus")
-                continue
-            loci.append(Locus(len(loci) + 1, event.type, *found, seed=point))
+    missed: list = []
+    retraced: list = []      # events whose own locus retraced an earlier one: on that locus
+    homotopy = entry.homotopy
+
+    def continue_loci(group, role):
+        """Loci from the events of `group` that no locus so far explains."""
+        for curve in group:
+            events = [e for e in curve.events if e.type in ("LP", "PD")]
+            for event, point in zip(events, label_events(curve)):
+                if locus_of(point, loci, tol) is not None:
+                    continue
+                tag = f"locus{len(loci) + 1}"
+                say(f"[{name}] {tag}: continuing {point.label} ({event.type}) of {role} curve {homotopy} = "
+                    f"{point.R1:g}, {entry.continuation} = {point.V:.5g} in ({entry.continuation}, {homotopy})")
+                try:
+                    found = compute_locus(model, curve, event, bounds, amp_max, out / "loci", tag,
+                                          workers=workers or os.cpu_count() or 1)
+                except (AutoError, ParseError) as err:  # a locus AUTO cannot follow is reported, the rest go on
+                    say(f"[{name}]   {tag} failed: {err}".splitlines()[0])
+                    continue
+                if found is None:
+                    say(f"[{name}]   {tag}: AUTO could not start the locus")
+                    continue
+                locus = Locus(len(loci) + 1, event.type, *found, seed=point)
+                same = retraces(locus, loci, tol)
+                if same is not None:
+                    # an event a locus's polyline cuts past (near a cusp, where AUTO's
+                    # steps are long) continues that very locus again: not kept
+                    say(f"[{name}]   {tag} retraces locus{same.number}: not kept")
+                    retraced.append(point)
+                    continue
+                if role == "sweep":
+                    missed.append(point)
+                loci.append(locus)
+
+    continue_loci([c for c in curves if float(c.parameters[homotopy]) in seeds], "seed")
+    continue_loci([c for c in curves if float(c.parameters[homotopy]) not in seeds], "sweep")
+    # Zones follow the loci between the crank lengths where the loci's arrangement
+    # changes (analysis.zones.breakpoints); an interval between two of them that holds no
+    # curve gets one, so that its zones are known, not guessed.
+    fills: list[float] = []
+    for _ in range(FILL_ROUNDS if fill else 0):
+        have = [float(c.parameters[homotopy]) for c in curves] + [c.R1 for c in cases if c.status == "failed"]
+        extra = uncovered(loci, have, (lo, hi), FILL_MIN_GAP * (hi - lo))[:FILL_CURVES]
+        if not extra:
+            break
+        say(f"[{name}] {len(extra)} more curve(s) where the loci's arrangement changes between curves: "
+            f"{homotopy} = " + ", ".join(f"{r:g}" for r in extra))
+        more, more_cases = run_sweep(name, values, extra, V_min, V_max, out, amp_max=amp_max, workers=workers,
+                                     install=install, progress=progress, scheduler=scheduler)
+        curves, cases, fills = curves + more, cases + more_cases, fills + extra
+        points += [p for c in more for p in label_events(c)]
+        continue_loci(more, "fill")
+    _atomic(out / "sweep_events.csv", lambda path: write_sweep_events_csv(points, path))
     _atomic(out / "loci.csv", lambda path: write_loci_csv(loci, path))
-    unexplained = [p for p in points if locus_of(p, loci, tol) is None]
-    say(f"[{name}] {len(points)} sweep events, {len(loci)} loci; {len(unexplained)} events on no locus")
-    return Boundaries(points, loci, curves, cases)
+    unexplained = [p for p in points if locus_of(p, loci, tol) is None and p not in retraced]
+    check_note = (f"; of the {sum(p.R1 in checks for p in points)} events of the {len(checks)} cross-check "
+                  f"curves, {len(missed)} were on no seed locus") if checks else ""
+    say(f"[{name}] {len(points)} events on {len(curves)} curves, {len(loci)} loci; {len(unexplained)} events on no "
+        f"locus{check_note}")
+    return Boundaries(points, loci, curves, cases, tuple(seeds), missed, tuple(fills))
 
 
 @dataclass(frozen=True)

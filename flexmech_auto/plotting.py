@@ -50,11 +50,44 @@ def _legend_for_events(ax, kinds) -> None:
     ax.plot([], [], color="0.3", ls="--", lw=1.0, label="unstable period-1")
 
 
-def save_figure(fig, path: Path) -> Path:
+AMPLITUDE_LABEL = r"amplitude  max$|\gamma|$  (mid-span deflection / L)"
+
+
+def warm_up() -> None:
+    """Draw a small PNG in memory with the fonts, the mathtext and the PNG writer of the
+    real figures.
+
+    Called from a thread while AUTO runs (`flexmech curve`): matplotlib's imports, its
+    font files, its mathtext parser and Pillow then cost the user nothing
+    (bench/README.md)."""
+    import io
+
+    fig = Figure(figsize=(2.0, 1.5))
+    ax = fig.subplots()
+    ax.plot([0, 1], [0, 1], "v-", label="LP")
+    ax.set_title("V")
+    ax.set_ylabel(AMPLITUDE_LABEL)
+    ax.legend(fontsize=8)
+    ax.text(0, 0, "x", fontsize=7)
+    fig.savefig(io.BytesIO(), dpi=150, format="png")
+
+
+def fixed_margins(fig, title: str) -> None:
+    """Margins for a 7.5 in wide figure with one axes, its axis labels and `title`: the
+    figure is then drawn once, where ``bbox_inches="tight"`` draws it twice (a warm
+    `flexmech curve` spent a seventh of its time on that; bench/README.md)."""
+    lines = title.count("\n") + 1
+    height = fig.get_figheight()
+    fig.subplots_adjust(left=0.095, right=0.975, bottom=0.5 / height, top=1 - (0.25 + 0.2 * lines) / height)
+
+
+def save_figure(fig, path: Path, tight: bool = True) -> Path:
+    """Write `fig` to `path` atomically (a temporary file, then a rename), at 150 dpi;
+    trimmed to its artists when `tight`, else as laid out (`fixed_margins`)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.stem}.tmp{os.getpid()}{path.suffix}")
-    fig.savefig(tmp, dpi=150, bbox_inches="tight")
+    fig.savefig(tmp, dpi=150, bbox_inches="tight" if tight else None)
     os.replace(tmp, path)
     return path
 
@@ -75,48 +108,84 @@ def plot_resonance_curves(curves: list[ResonanceCurve], path: Path, title: str, 
         ax.text(ax.get_xlim()[0], beam_limit, " beam-theory limit (paper: amplitudes > 0.15)", va="bottom",
                 fontsize=7, color="0.4")
     ax.set_xlabel("non-dimensional crank speed V  (crank speed / first natural frequency)")
-    ax.set_ylabel(r"amplitude  max$|\gamma|$  (mid-span deflection / L)")
+    ax.set_ylabel(AMPLITUDE_LABEL)
     ax.set_title(title)
     ax.set_ylim(bottom=0)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="upper right")
-    return save_figure(fig, path)
+    fixed_margins(fig, title)
+    return save_figure(fig, path, tight=False)
 
 
 ZONE_COLORS = {"jump": "#f4a6a6", "period doubling": "#a6c8f4", "mixed": "#d0d0d0"}
 LOCUS_COLORS = {"LP": "tab:red", "PD": "tab:blue"}
 
 
-def plot_boundaries(boundaries, zones, path: Path, title: str, label_R1: float | None = None) -> Path:
+def _label_offsets(points) -> list[tuple[int, int]]:
+    """Offsets (in points) of the labels of events along one curve: above right, and
+    alternately below where a neighbour is nearer than a label's width in V."""
+    if not points:
+        return []
+    order = sorted(range(len(points)), key=lambda k: points[k].V)
+    span = max(p.V for p in points) - min(p.V for p in points) or 1.0
+    offsets = [(3, 4)] * len(points)
+    up = True
+    for prev, k in zip(order, order[1:]):
+        up = not up if points[k].V - points[prev].V < 0.035 * span else True
+        offsets[k] = (3, 4) if up else (3, -10)
+    return offsets
+
+
+def plot_boundaries(boundaries, bands, path: Path, title: str, label_R1: float | None = None) -> Path:
     """Instability zones in the (V, R1) plane (paper Fig. 5): loci as lines (J: folds,
-    P: period doublings), sweep events as markers, unstable stretches of each sweep
-    curve shaded by kind, and the events of the curve nearest `label_R1` labelled."""
+    P: period doublings), each zone shaded by kind between the loci that bound it
+    (`analysis.zones.follow_zones`), the seed curves' crank lengths as thin lines with
+    their events, the events of any cross-checking sweep as small markers, and the
+    events of the curve nearest `label_R1` labelled."""
     fig = Figure(figsize=(7.5, 5.5))
     ax = fig.subplots()
-    R1s = sorted({z.R1 for z in zones} | {p.R1 for p in boundaries.points})
-    step = (R1s[-1] - R1s[0]) / max(len(R1s) - 1, 1) if len(R1s) > 1 else 0.01
-    for z in zones:
-        ax.fill_between([z.V_low, z.V_high], z.R1 - step / 2, z.R1 + step / 2, color=ZONE_COLORS[z.kind], lw=0)
+    for band in bands:
+        ax.fill_betweenx(band.R1, band.V_low, band.V_high, color=ZONE_COLORS[band.kind], lw=0)
     for locus in boundaries.loci:
         ax.plot(locus.V, locus.R1, color=LOCUS_COLORS[locus.type], lw=1.4)
+    seeds = set(getattr(boundaries, "seeds", ()) or ())
+    for r in sorted(seeds):
+        ax.axhline(r, color="0.55", lw=0.6, ls=":")
     for kind, marker in (("LP", "v"), ("PD", "s")):
-        pts = [p for p in boundaries.points if p.type == kind]
-        ax.plot([p.V for p in pts], [p.R1 for p in pts], marker, color=LOCUS_COLORS[kind], mfc="none", ms=4, ls="none")
-    if label_R1 is not None and boundaries.points:
+        seeded = [p for p in boundaries.points if p.type == kind and (not seeds or p.R1 in seeds)]
+        swept = [p for p in boundaries.points if p.type == kind and seeds and p.R1 not in seeds]
+        ax.plot([p.V for p in seeded], [p.R1 for p in seeded], marker, color=LOCUS_COLORS[kind], mfc="none", ms=5,
+                mew=1.3, ls="none")
+        ax.plot([p.V for p in swept], [p.R1 for p in swept], marker, color=LOCUS_COLORS[kind], mfc="none", ms=3,
+                mew=0.7, alpha=0.8, ls="none")
+    R1s = sorted({p.R1 for p in boundaries.points} | seeds)
+    if label_R1 is not None and R1s:
         nearest = min(R1s, key=lambda r: abs(r - label_R1))
-        for p in boundaries.points:
-            if p.R1 == nearest:
-                ax.annotate(p.label, (p.V, p.R1), textcoords="offset points", xytext=(3, 4), fontsize=7)
+        on_curve = [p for p in boundaries.points if p.R1 == nearest]
+        for p, offset in zip(on_curve, _label_offsets(on_curve)):
+            ax.annotate(p.label, (p.V, p.R1), textcoords="offset points", xytext=offset, fontsize=7)
     for kind, color in ZONE_COLORS.items():
         ax.fill_between([], [], [], color=color, label=f"{kind} zone (unstable period-1)")
     ax.plot([], [], color=LOCUS_COLORS["LP"], label="J: fold (jump) locus, AUTO ISW=2")
     ax.plot([], [], color=LOCUS_COLORS["PD"], label="P: period-doubling locus, AUTO ISW=2")
-    ax.plot([], [], "v", color="0.3", mfc="none", ls="none", label="sweep events")
+    if seeds:
+        ax.plot([], [], "v", color="0.3", mfc="none", ms=5, ls=":", lw=0.6, label="seed curves and their events")
+        if any(p.R1 not in seeds for p in boundaries.points):
+            fills = set(getattr(boundaries, "fills", ()) or ())
+            kinds = {"fill" if p.R1 in fills else "sweep" for p in boundaries.points if p.R1 not in seeds}
+            words = {"fill": "curves added between the loci's crossings", "sweep": "the cross-check sweep"}
+            ax.plot([], [], "v", color="0.3", mfc="none", ms=3, ls="none",
+                    label="events of " + " and ".join(words[k] for k in sorted(kinds)))
+    else:
+        ax.plot([], [], "v", color="0.3", mfc="none", ls="none", label="sweep events")
     ax.set_xlabel("non-dimensional crank speed V")
     ax.set_ylabel("non-dimensional crank length R1 = a / L")
     ax.set_title(title)
-    ax.set_xlim(min(z.V_low for z in zones) * 0.95 if zones else None)
-    ax.set_ylim(0, R1s[-1] + step)
+    V_low = [float(np.min(b.V_low)) for b in bands] + [float(np.min(l.V)) for l in boundaries.loci]
+    if V_low:
+        ax.set_xlim(min(V_low) * 0.95, None)
+    R1_top = [float(np.max(b.R1)) for b in bands] + [float(np.max(l.R1)) for l in boundaries.loci] + R1s
+    ax.set_ylim(0, max(R1_top) * 1.03 if R1_top else None)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, loc="upper right")
     return save_figure(fig, path)

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import select
 import shutil
 import subprocess
 import time
@@ -315,6 +316,42 @@ class RunResult:
         return self.workdir / f"d.{self.name}"
 
 
+class _ExitWaiter:
+    """Waits for an AUTO process to exit, up to a number of seconds at a time.
+
+    On Linux it polls a pidfd, which wakes the moment AUTO exits.  ``Popen.wait(timeout)``
+    instead sleeps in steps growing to 50 ms, so that a 0.2 s AUTO run often cost a
+    quarter more than it ran (bench/README.md); it remains the fallback elsewhere."""
+
+    def __init__(self, proc: subprocess.Popen):
+        self.proc = proc
+        try:
+            self.fd = os.pidfd_open(proc.pid)
+        except (AttributeError, OSError):
+            self.fd = None
+        if self.fd is not None:
+            self.poller = select.poll()
+            self.poller.register(self.fd, select.POLLIN)
+
+    def exited(self, seconds: float) -> bool:
+        """Whether the process exited within `seconds` (it is reaped when it has)."""
+        if self.fd is None:
+            try:
+                self.proc.wait(timeout=seconds)
+                return True
+            except subprocess.TimeoutExpired:
+                return False
+        if not self.poller.poll(seconds * 1000.0):
+            return False
+        self.proc.wait()
+        return True
+
+    def close(self) -> None:
+        if self.fd is not None:
+            os.close(self.fd)
+            self.fd = None
+
+
 def run_auto(
     executable: str | os.PathLike,
     constants: str | os.PathLike,
@@ -370,22 +407,23 @@ def run_auto(
     with open(out_path, "wb") as out_f, open(err_path, "wb") as err_f:
         proc = subprocess.Popen([str(exe)], cwd=scratch, stdout=out_f, stderr=err_f, env=env)
         nan_at, timed_out, seen = None, False, 0
-        while True:
-            try:
-                proc.wait(timeout=NAN_POLL_SECONDS)   # returns as soon as AUTO exits
-                break
-            except subprocess.TimeoutExpired:
-                pass
-            if time.perf_counter() - start > timeout:
-                timed_out = True
-            else:
-                # AUTO does not stop when FUNC returns NaN (a mechanism that cannot assemble):
-                # it goes on writing NaN points.  Watch fort.7 and stop the run at the first.
-                nan_at, seen = _first_nan(scratch / "fort.7", seen)
-            if timed_out or nan_at is not None:
-                proc.kill()
-                proc.wait()
-                break
+        waiter = _ExitWaiter(proc)
+        try:
+            while True:
+                if waiter.exited(NAN_POLL_SECONDS):       # returns as soon as AUTO exits
+                    break
+                if time.perf_counter() - start > timeout:
+                    timed_out = True
+                else:
+                    # AUTO does not stop when FUNC returns NaN (a mechanism that cannot assemble):
+                    # it goes on writing NaN points.  Watch fort.7 and stop the run at the first.
+                    nan_at, seen = _first_nan(scratch / "fort.7", seen)
+                if timed_out or nan_at is not None:
+                    proc.kill()
+                    proc.wait()
+                    break
+        finally:
+            waiter.close()
         if nan_at is None and not timed_out:
             nan_at, _ = _first_nan(scratch / "fort.7", seen)
     output = out_path.read_bytes().decode(errors="replace") + err_path.read_bytes().decode(errors="replace")

@@ -72,7 +72,21 @@ def test_slider_crank_curve_command_writes_csv_json_png_and_raw_files(auto_insta
     assert "LP  V = 0.8034" in capsys.readouterr().out
 
 
-def test_crank_length_grid_never_passes_its_upper_end():
-    from flexmech_auto.cli import _parse_range
-    assert _parse_range("0.01:0.27:0.1") == [0.01, 0.11, 0.21]
-    assert _parse_range("0.01:0.05") == [0.01, 0.02, 0.03, 0.04, 0.05]
+def test_crank_length_sweep_grid_never_passes_its_upper_end():
+    from flexmech_auto.cli import _grid
+    assert _grid(0.01, 0.27, 0.1) == [0.01, 0.11, 0.21]
+    assert _grid(0.01, 0.05, 0.01) == [0.01, 0.02, 0.03, 0.04, 0.05]
+
+
+@pytest.mark.parametrize("args, words", [
+    (["--R1", "0.01:0.25:0.01"], ["--R1", "a:b", "--sweep STEP"]),     # the old grid form points to --sweep
+    (["--R1", "0.2:0.1"], ["--R1", "0 < a < b"]),
+    (["--seeds", "0"], ["--seeds", ">= 1"]),
+    (["--seed-R1", "0.04,0.5"], ["--seed-R1", "0.5", "outside"]),
+    (["--sweep", "0"], ["--sweep", "step > 0"]),
+])
+def test_slider_crank_boundaries_refuse_bad_ranges_in_one_line(args, words, capsys, tmp_path):
+    rc = main(["boundaries", "slider_crank", *args, "--out", str(tmp_path / "b")])
+    err = capsys.readouterr().err
+    assert rc == 2 and err.startswith("flexmech: error:") and len(err.strip().splitlines()) == 1
+    assert all(w in err for w in words), err

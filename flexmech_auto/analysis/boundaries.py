@@ -88,6 +88,24 @@ def locus_of(point: BoundaryPoint, loci: list[Locus], tol: float) -> Locus | Non
     return best[1] if best else None
 
 
+# A locus retraces another when this share of its points lie on it (`retraces`).
+RETRACE_SHARE = 0.9
+
+
+def retraces(locus: Locus, loci: list[Locus], tol: float) -> Locus | None:
+    """The locus of the same type that `locus` runs along (RETRACE_SHARE of its points
+    within `tol` of it, relative as in `distance_to_locus`), if any: the same curve of
+    folds or flips continued twice."""
+    for other in loci:
+        if other.type != locus.type:
+            continue
+        near = sum(distance_to_locus(BoundaryPoint(float(r), float(v), locus.type, "", 0.0), other) <= tol
+                   for r, v in zip(locus.R1, locus.V))
+        if near >= RETRACE_SHARE * len(locus.R1):
+            return other
+    return None
+
+
 @dataclass(frozen=True)
 class Zone:
     """An interval of V at one R1 where the period-1 orbit is unstable.
@@ -99,6 +117,22 @@ class Zone:
     V_low: float
     V_high: float
     kind: str
+    # the fold or period doubling at each end, when the end is one (else None: the end of
+    # the curve's piece, or a change no label explains)
+    low: BoundaryPoint | None = None
+    high: BoundaryPoint | None = None
+
+
+# An event within this (relative) of a zone's extreme speed is that end of the zone.
+END_V_TOL = 1e-5
+
+
+def _end_point(R1: float, node) -> BoundaryPoint | None:
+    """The LP or PD event of a zone's end node, as a point of the (R1, V) plane."""
+    for e in node.events:
+        if e.type in PAPER_PREFIX:
+            return BoundaryPoint(R1, e.V, e.type, e.type, e.amplitude)
+    return None
 
 
 def unstable_zones(curve: ResonanceCurve) -> list[Zone]:
@@ -126,7 +160,16 @@ def unstable_zones(curve: ResonanceCurve) -> list[Zone]:
         stretch = nodes[a:b + 1]
         types = {e.type for node in (nodes[a], nodes[k], nodes[j], nodes[b]) for e in node.events}
         kind = "jump" if types == {"LP"} else "period doubling" if types == {"PD"} else "mixed"
-        zones.append(Zone(R1, min(x.V for x in stretch), max(x.V for x in stretch), kind))
+        V_low, V_high = min(x.V for x in stretch), max(x.V for x in stretch)
+        ends = [x for x in stretch if _end_point(R1, x) is not None]
+        # a located fold is V's extreme to AUTO's tolerance, and an orbit next to it may
+        # lie a little beyond: the end is the event within END_V_TOL of the extreme
+        pad = END_V_TOL * max(abs(V_low), abs(V_high), 1e-12)
+        low = min(ends, key=lambda x: x.V, default=None)
+        high = max(ends, key=lambda x: x.V, default=None)
+        zones.append(Zone(R1, V_low, V_high, kind,
+                          _end_point(R1, low) if low is not None and low.V - V_low <= pad else None,
+                          _end_point(R1, high) if high is not None and V_high - high.V <= pad else None))
         k = j + 1
     return zones
 

@@ -7,6 +7,7 @@ model directory `auto_models/NAME/` is generated from exactly this.
 from __future__ import annotations
 
 import importlib
+import re
 from dataclasses import dataclass
 from typing import Callable
 
@@ -107,9 +108,40 @@ def _entries() -> dict[str, CatalogEntry]:
 CATALOG = _entries()
 
 
+_MODES = re.compile(r"^(?P<base>.+)_(?P<n>[1-9][0-9]*)mode$")
+MAX_MODES = 6
+
+
 def catalog_entry(name: str) -> CatalogEntry:
-    """The catalog entry of model `name` (ValueError listing the known names)."""
-    try:
+    """The catalog entry of model `name` (ValueError listing the known names).
+
+    ``NAME_Nmode`` is model NAME with N bending modes on its flexible link (1 <= N <=
+    MAX_MODES), for every NAME whose factory takes ``n_modes``: derived here, not
+    listed in the catalog, so that `auto_models/` keeps the paper's models."""
+    if name in CATALOG:
         return CATALOG[name]
-    except KeyError:
-        raise ValueError(f"unknown model {name!r}; known models: {', '.join(sorted(CATALOG))}") from None
+    match = _MODES.match(name)
+    base = CATALOG.get(match["base"]) if match else None
+    if base is None or "n_modes" not in base.kwargs:
+        raise ValueError(f"unknown model {name!r}; known models: {', '.join(sorted(CATALOG))}, "
+                         f"or NAME_Nmode for N bending modes") from None
+    n = int(match["n"])
+    if not 1 <= n <= MAX_MODES:
+        raise ValueError(f"{name!r}: the number of modes must be between 1 and {MAX_MODES}, got {n}")
+    if n == base.kwargs["n_modes"]:
+        return base
+    kwargs = {**base.kwargs, "n_modes": n}
+    description = base.spec.description + f"\nHere with {n} pinned-pinned bending modes (sin(k pi x/L), k = 1..{n})."
+    return _entry(name, base.factory, kwargs, base.spec.start_note.replace(_HOMOTOPY_NOTE, ""), description)
+
+
+def model_name(name: str, n_modes: int | None) -> str:
+    """The model of `name` with `n_modes` bending modes (None: as named)."""
+    if n_modes is None:
+        return name
+    match = _MODES.match(name)
+    base = match["base"] if match and match["base"] in CATALOG else name
+    entry = catalog_entry(base)
+    if "n_modes" not in entry.kwargs:
+        raise ValueError(f"model {base!r} has no choice of modes")
+    return base if n_modes == entry.kwargs["n_modes"] else f"{base}_{n_modes}mode"
