@@ -117,7 +117,7 @@ experiment: venv auto
 ## boundaries: the R1-V instability zones of the slider-crank, M = 2 (Fig. 5).
 boundaries: venv auto
 	$(PY) -m flexmech_auto boundaries slider_crank --set M=2 --set mu1=0.085 --R1 0.01:0.25 \
-	  --V-min 0.2 --V-max 1.4 --out results/slider_crank/boundaries
+	  --V-min 0.2 --V-max 1.4 --sweep 0.01 --out results/slider_crank/boundaries
 
 ## four_bar: the paper's section 4.2 (Figs. 8, 9, 10) into results/four_bar/.
 four_bar: venv auto

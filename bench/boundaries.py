@@ -1,10 +1,14 @@
 """Benchmark: the slider-crank R1-V boundaries (paper Fig. 5, M = 2, mu1 = 0.085).
 
-Measured side by side in one run on this machine:
-  * the sweep over R1 = 0.01 ... 0.25 (25 curves) with 1 worker and with 2 workers;
-  * the loci (AUTO ISW=2) of every fold and period doubling found, after the sweep;
-  * Fig. 5 the fast way: loci continued from the events of 4 seed curves only
-    (R1 = 0.02, 0.08, 0.15, 0.22), sweep and loci together, 2 workers;
+Measured side by side in one run on this machine, each a whole `flexmech boundaries`
+call as a user runs it (a subprocess, from a directory outside the checkout, the model
+cache warm):
+  * the default: loci from 4 seed curves, curves added where the loci's arrangement
+    changes between curves, zones followed along the loci (the issue's goal: <= 10 s);
+  * the same with the cross-check `--sweep 0.01` (25 more curves);
+  * the former default, from Python: a curve every 0.01 and a locus from every event no
+    earlier locus explains (`compute_boundaries(GRID, fill=False)`), and how far its loci
+    lie from the default's (the goal: within 2e-3);
   * the brute-force way: time integration (the compiled FUNC under scipy's DOP853) at a
     few crank lengths, locating the first jump and the first period doubling by sweeping V
     and bisecting to 1e-3, extrapolated to the 25 crank lengths of the grid (it finds one
@@ -14,12 +18,17 @@ Reports times and ratios; asserts nothing.
 
 from __future__ import annotations
 
+import csv
 import shutil
+import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
 
-from flexmech_auto.pipeline import CSRC, CSRC_SOURCES, compute_boundaries, prepare_model, run_sweep
+import numpy as np
+
+from flexmech_auto.pipeline import CSRC, CSRC_SOURCES, compute_boundaries, prepare_model
 from flexmech_auto.native import NativeFunc, build_shared_library
 from flexmech_auto.runner import AutoInstall
 
@@ -27,9 +36,43 @@ from .slider_crank_curve import BruteForce
 
 VALUES = {"M": 2.0, "mu1": 0.085, "F": 0.0}
 GRID = [round(0.01 * k, 10) for k in range(1, 26)]
-SEED_GRID = (0.02, 0.08, 0.15, 0.22)
+ARGS = ["boundaries", "slider_crank", "--set", "M=2", "--set", "mu1=0.085", "--R1", "0.01:0.25",
+        "--V-min", "0.2", "--V-max", "1.4"]
 BRUTE_R1 = (0.04, 0.12)
 BRUTE_WINDOWS = {0.04: ((0.70, 0.9), (1.0, 1.2)), 0.12: ((0.38, 0.5), (0.5, 0.7))}
+
+
+def _call(extra: list[str], out: Path, cwd: Path) -> float:
+    """Wall time of one `flexmech boundaries` process."""
+    exe = Path(sys.executable).parent / "flexmech"
+    t0 = time.perf_counter()
+    subprocess.run([str(exe), *ARGS, *extra, "--out", str(out)], cwd=cwd, check=True,
+                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    return time.perf_counter() - t0
+
+
+def _loci(path: Path) -> dict:
+    loci = {}
+    for row in csv.DictReader(path.open()):
+        loci.setdefault((int(row["locus"]), row["type"]), []).append((float(row["R1"]), float(row["V"])))
+    return {k: np.array(v) for k, v in loci.items()}
+
+
+def _farthest(a: dict, b: dict, lo: float, hi: float) -> float:
+    """Largest distance (in the (R1, V) plane) from a point of a locus of `a`, inside
+    (lo, hi) by 1e-3, to the loci of its type in `b`."""
+    worst = 0.0
+    for (_, kind), P in a.items():
+        P = P[(P[:, 0] > lo + 1e-3) & (P[:, 0] < hi - 1e-3)]
+        best = np.full(len(P), np.inf)
+        for (_, other), Q in b.items():
+            if other != kind or len(Q) < 2:
+                continue
+            q0, d = Q[:-1], np.diff(Q, axis=0)
+            t = np.clip(((P[:, None, :] - q0) * d).sum(-1) / np.maximum((d * d).sum(-1), 1e-300), 0, 1)
+            best = np.minimum(best, np.linalg.norm(q0 + t[..., None] * d - P[:, None, :], axis=-1).min(axis=1))
+        worst = max(worst, float(best.max()) if len(best) else 0.0)
+    return worst
 
 
 def run() -> dict:
@@ -37,26 +80,16 @@ def run() -> dict:
     work = Path(tempfile.mkdtemp(prefix="bench-boundaries-"))
     try:
         model = prepare_model("slider_crank", install)
-        times = {}
-        for workers in (1, 2):
-            t0 = time.perf_counter()
-            run_sweep("slider_crank", VALUES, GRID, 0.2, 1.4, work / f"sweep{workers}", workers=workers,
-                      install=install, progress=None)
-            times[workers] = time.perf_counter() - t0
-        # loci after a finished sweep: compute_boundaries resumes the sweep (no AUTO) and
-        # continues the loci
+        _call([], work / "warm", work)                     # the model cache warm, as for a user's second call
+        t_default = min(_call([], work / f"default{k}", work) for k in range(3))
+        t_sweep = _call(["--sweep", "0.01"], work / "sweep", work)
         t0 = time.perf_counter()
-        result = compute_boundaries("slider_crank", VALUES, GRID, 0.2, 1.4, work / "sweep2", workers=2,
-                                    install=install, progress=None)
-        t_loci = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        fast = compute_boundaries("slider_crank", VALUES, SEED_GRID, 0.2, 1.4, work / "seeds", workers=2,
-                                  install=install, progress=None, R1_range=(GRID[0], GRID[-1]))
-        t_fast = time.perf_counter() - t0
-        # the fast loci must explain every event of the full sweep (1e-3)
-        from flexmech_auto.analysis.boundaries import locus_of
-        unexplained = sum(locus_of(p, fast.loci, 1e-3) is None for p in result.points)
-
+        former = compute_boundaries("slider_crank", VALUES, GRID, 0.2, 1.4, work / "former", workers=2,
+                                    install=install, progress=None, fill=False)
+        t_former = time.perf_counter() - t0
+        default, former_loci = _loci(work / "default0" / "loci.csv"), _loci(work / "former" / "loci.csv")
+        apart = max(_farthest(former_loci, default, 0.01, 0.25), _farthest(default, former_loci, 0.01, 0.25))
+        n_curves = len(list((work / "default0").glob("R1_*")))
         lib = build_shared_library(model.source, work / "cache", install=install,
                                    extra_sources=[CSRC / s for s in CSRC_SOURCES], include_dirs=[CSRC])
         func = NativeFunc(lib, model.layout.ndim, model.layout.npar)
@@ -73,28 +106,26 @@ def run() -> dict:
     per_R1 = sum(t for _, _, t in brute.values()) / len(brute)
     extrapolated = per_R1 * len(GRID)
     res = {
-        "sweep_25_curves_1_worker_s": times[1], "sweep_25_curves_2_workers_s": times[2],
-        "speedup_2_workers": times[1] / times[2],
-        "loci_s": t_loci, "n_loci": len(result.loci), "n_sweep_events": len(result.points),
-        "fig5_total_2_workers_s": times[2] + t_loci,
-        "fig5_from_4_seed_curves_s": t_fast, "fast_loci": len(fast.loci),
-        "full_sweep_events_not_on_fast_loci": unexplained,
+        "default_call_s": t_default, "default_curves": n_curves, "default_loci": len(default),
+        "sweep_0.01_call_s": t_sweep,
+        "former_default_25_curves_s": t_former, "former_loci": len(former.loci),
+        "ratio_former_over_default": t_former / t_default,
+        "loci_apart_max": apart,
         "brute": {str(k): v for k, v in brute.items()},
         "brute_extrapolated_to_grid_s": extrapolated,
-        "ratio_brute_over_fig5_total": extrapolated / (times[2] + t_loci),
+        "ratio_brute_over_default": extrapolated / t_default,
     }
-    print("slider-crank R1-V boundaries, M = 2, 25 crank lengths (one run, side by side)")
-    print(f"  sweep, 1 worker                        {times[1]:8.2f} s")
-    print(f"  sweep, 2 workers                       {times[2]:8.2f} s   (speed-up {res['speedup_2_workers']:.2f}x)")
-    print(f"  loci after the sweep                   {t_loci:8.2f} s   ({len(result.loci)} loci through "
-          f"{len(result.points)} sweep events)")
-    print(f"  Fig. 5 total with 2 workers            {times[2] + t_loci:8.2f} s")
-    print(f"  Fig. 5 from 4 seed curves + loci       {t_fast:8.2f} s   ({len(fast.loci)} loci; "
-          f"{unexplained} of the full sweep's {len(result.points)} events on none)")
+    print("slider-crank R1-V boundaries, M = 2, R1 0.01-0.25 (one run, side by side; whole calls)")
+    print(f"  flexmech boundaries (default, best of 3) {t_default:8.2f} s   ({n_curves} curves: 4 seeds and those "
+          f"added between the loci's crossings; {len(default)} loci)   goal <= 10 s")
+    print(f"  flexmech boundaries --sweep 0.01         {t_sweep:8.2f} s")
+    print(f"  former default: 25 curves + loci        {t_former:8.2f} s   ({len(former.loci)} loci; "
+          f"{res['ratio_former_over_default']:.1f}x the default)")
+    print(f"  loci of the two ways apart by at most    {apart:.1e}   (in the (R1, V) plane; goal 2e-3)")
     for R1, (jump, flip, t) in brute.items():
         print(f"  brute force at R1 = {R1}: jump {jump}, flip {flip}   {t:8.2f} s")
-    print(f"  brute force extrapolated to 25 R1      {extrapolated:8.1f} s   "
-          f"(ratio {res['ratio_brute_over_fig5_total']:.1f}x, and it finds 2 of the boundaries only)")
+    print(f"  brute force extrapolated to 25 R1        {extrapolated:8.1f} s   "
+          f"(ratio {res['ratio_brute_over_default']:.1f}x, and it finds 2 of the boundaries only)")
     return res
 
 
