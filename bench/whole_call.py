@@ -55,7 +55,7 @@ from flexmech_auto.codegen.constants import homotopy_constants, sweep_constants
 from flexmech_auto.fortfiles import read_constants, read_fort7, read_fort8
 from flexmech_auto.pipeline import CSRC, CSRC_SOURCES, prepare_model
 from flexmech_auto.relocation import write_constants
-from flexmech_auto.runner import AutoInstall, Toolchain, build_executable
+from flexmech_auto.runner import AutoInstall, Toolchain, build_executable, run_auto
 
 MODEL = "slider_crank"
 VALUES = {"R1": 0.04, "M": 2.0, "mu1": 0.085}
@@ -360,27 +360,37 @@ def func_costs(model, install: AutoInstall, s_file: Path, work: Path) -> dict:
     return costs
 
 
-def counted_run(model, install: AutoInstall, raw: Path, work: Path) -> dict:
-    """The call's homotopy and sweep (its own constants, c.in.*) once more with a FUNC that
-    counts and times itself: FUNC calls with and without dfdu, and seconds inside FUNC
-    (less the timer's own cost)."""
+def counting_executable(model, install: AutoInstall, work: Path) -> Path:
+    """The model's AUTO executable with a FUNC that counts and times its calls
+    (COUNTING_C), built as the pipeline builds the model's own."""
     work.mkdir(parents=True, exist_ok=True)
     src = work / f"counting_{model.name}.c"
     src.write_text(f'#define MODEL_C "{Path(model.source).resolve()}"\n' + COUNTING_C)
-    exe = build_executable(src, install, work / "exe", extra_sources=[CSRC / s for s in CSRC_SOURCES],
-                           include_dirs=[CSRC])
+    return build_executable(src, install, work / "exe", extra_sources=[CSRC / s for s in CSRC_SOURCES],
+                            include_dirs=[CSRC])
+
+
+def counted_runs(exe: Path, constants: dict[str, Path], work: Path) -> dict:
+    """Runs of the counting executable `exe`, one per constants file in order, each from
+    the previous run's solutions: FUNC calls with and without dfdu, and the seconds
+    inside FUNC (less the timer's own cost)."""
     result = {}
     restart = None
-    for run in ("homotopy", "sweep"):
+    for run, path in constants.items():
         counts = work / f"counts.{run}"
-        seconds = bare_auto(exe, raw / f"c.in.{run}", work / run, restart=restart,
-                            env=dict(os.environ, FM_COUNT_FILE=str(counts)))
+        seconds = bare_auto(exe, path, work / run, restart=restart, env=dict(os.environ, FM_COUNT_FILE=str(counts)))
         n0, n1, s0, s1, timer = counts.read_text().split()
         n0, n1, s0, s1, timer = int(n0), int(n1), float(s0), float(s1), float(timer)
         result[run] = {"wall_s": seconds, "func_calls": n0, "func_jac_calls": n1,
                        "inside_func_s": s0 + s1 - (n0 + n1) * timer, "timer_s": timer}
         restart = work / run / "fort.8"
     return result
+
+
+def _wall(cmd: list[str]) -> float:
+    start = time.perf_counter()
+    subprocess.run(cmd, check=True, capture_output=True)
+    return time.perf_counter() - start
 
 
 def process_start(model, work: Path) -> float:
@@ -404,13 +414,29 @@ def floor(model, install: AutoInstall, call_dir: Path, work: Path, warm_s: float
     iterations = {r: newton_iterations(raw / f"d.{r}") for r in runs}
     start_s = process_start(model, work)
     costs = func_costs(model, install, raw / "s.sweep", work / "func")
-    counted = counted_run(model, install, raw, work / "counted")
+    counting = counting_executable(model, install, work / "counting")
+    counted = counted_runs(counting, {"homotopy": raw / "c.in.homotopy", "sweep": raw / "c.in.sweep"},
+                           work / "counted")
+    # the careful stand-alone run, counted the same way: where its time goes
+    c1, c2 = careful_constants(model.layout)
+    careful = counted_runs(counting, {"homotopy": write_constants(work / "c.careful.homotopy", c1),
+                                      "sweep": write_constants(work / "c.careful.sweep", c2)}, work / "careful")
     # the same two runs with the call's own executable, bare: the AUTO time of the curve
+    # and through the pipeline's runner (run_auto: scratch directory, NaN watch, renames)
     auto = {}
     for _ in range(3):
         h = bare_auto(model.executable, raw / "c.in.homotopy", work / "h")
         s = bare_auto(model.executable, raw / "c.in.sweep", work / "s", restart=work / "h" / "fort.8")
-        auto = {"homotopy_s": min(h, auto.get("homotopy_s", h)), "sweep_s": min(s, auto.get("sweep_s", s))}
+        t = time.perf_counter()
+        run_auto(model.executable, raw / "c.in.homotopy", work / "r", "homotopy")
+        r = run_auto(model.executable, raw / "c.in.sweep", work / "r", "sweep", restart=work / "r" / "s.homotopy")
+        t = time.perf_counter() - t
+        auto = {"homotopy_s": min(h, auto.get("homotopy_s", h)), "sweep_s": min(s, auto.get("sweep_s", s)),
+                "run_auto_both_s": min(t, auto.get("run_auto_both_s", t)),
+                "run_auto_sweep_seconds": min(r.seconds, auto.get("run_auto_sweep_seconds", r.seconds))}
+    python = {name: min(_wall([sys.executable, "-c", code]) for _ in range(START_REPEATS))
+              for name, code in (("python_bare_start_s", "pass"), ("python_import_numpy_s", "import numpy"),
+                                 ("python_import_cli_s", "import flexmech_auto.cli"))}
     t0, t1 = costs["func"], costs["func_jac"]
     sw = counted["sweep"]
     nfpr = 2   # free parameters of a periodic-orbit sweep: V and PERIOD (ICP's further names only print)
@@ -433,12 +459,17 @@ def floor(model, install: AutoInstall, call_dir: Path, work: Path, warm_s: float
         "per_point_jac_m1_s": t1 + nfpr * t0,          # JAC=-1: FUNC with dfdu + NFPR FUNC for dfdp
         "per_point_jac0_s": careful_per_point,         # JAC=0: 2 NDIM + 1 + NFPR FUNC
         "counted": counted,                            # FUNC calls and seconds inside AUTO
+        "careful_counted": careful,                    # the same for the careful run
         "sweep_jacobian_iterations": jac_iterations,   # dfdu calls / collocation points
         "floor_func_counted_s": floor_counted,         # counted calls x tight-loop costs
         "floor_func_textbook_s": floor_textbook,       # (FUNC+dfdu + 2 FUNC) x points x corrections
         "func_inside_auto_s": sw["inside_func_s"],
         "auto_homotopy_s": auto["homotopy_s"], "auto_sweep_s": auto["sweep_s"],   # bare, best of 3
         "auto_sweep_minus_func_s": auto["sweep_s"] - sw["inside_func_s"],
+        # both runs through run_auto (wall around the calls; best of 3) against bare
+        "run_auto_both_s": auto["run_auto_both_s"], "run_auto_sweep_seconds": auto["run_auto_sweep_seconds"],
+        "run_auto_overhead_s": auto["run_auto_both_s"] - auto["homotopy_s"] - auto["sweep_s"],
+        **python,                                      # fresh interpreters, best of START_REPEATS
         "warm_call_best_s": warm_s,
         "call_minus_auto_s": warm_s - auto["sweep_s"] - auto["homotopy_s"],
         "breakdown": call_breakdown,
@@ -521,6 +552,12 @@ def run() -> dict:
     print(f"         -> FUNC time {where['floor_func_counted_s']:.3f} s (measured inside AUTO "
           f"{sw['inside_func_s']:.3f} s) of the sweep's {where['auto_sweep_s']:.3f} s AUTO wall; "
           f"the best call minus its AUTO runs {where['call_minus_auto_s']:.3f} s")
+    cs = where["careful_counted"]["sweep"]
+    print(f"         careful sweep: FUNC {cs['func_calls']} + {cs['func_jac_calls']} calls (with dfdu), "
+          f"{cs['inside_func_s']:.3f} s inside FUNC of its {cs['wall_s']:.3f} s (counting build)")
+    print(f"         run_auto overhead over bare AUTO (2 runs) {where['run_auto_overhead_s'] * 1e3:.1f} ms; Python start "
+          f"{where['python_bare_start_s']:.3f} s, + numpy {where['python_import_numpy_s']:.3f} s, "
+          f"import flexmech_auto.cli {where['python_import_cli_s']:.3f} s")
     return result
 
 
