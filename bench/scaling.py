@@ -14,7 +14,9 @@ Measured side by side in one run (configurations interleaved, round after round)
     (events.json "cost"), best of CURVE_REPEATS.
   * modes: the same curve of `slider_crank` (1 bending mode), `slider_crank_2mode` and
     `slider_crank_3mode` (derived on demand; each model is prepared untimed first), with
-    the state dimension of each.
+    the state dimension of each.  Besides the call and its AUTO runs (a curve may run more
+    homotopies at further seed speeds, in parallel), the sweep run's own cost is AUTO's
+    "Total Time" in its stdout (CPU seconds), the same run for every model.
 Growth is stated as the exponent of a power law through the ends (time ~ NTST^a,
 time ~ NDIM^b).  Reports times and ratios; asserts nothing.
 """
@@ -146,8 +148,18 @@ def _curve(fresh: Fresh, model: str, install, **kwargs) -> dict:
     seconds = time.perf_counter() - t0
     cost = json.loads((out / "events.json").read_text())["cost"]
     return {"s": seconds, "auto_s": cost["auto_seconds"], "auto_runs": cost["auto_runs"], "reruns": cost["reruns"],
+            "sweep_total_time_s": _total_time(out / "raw" / "stdout.sweep"),
             "points": len(curve.V), "events": [(e.type, round(e.V, 6)) for e in curve.events],
             "unresolved": len(curve.unresolved)}
+
+
+def _total_time(stdout: Path) -> float | None:
+    """AUTO's own "Total Time" (CPU seconds) of one run, from its terminal output."""
+    try:
+        lines = [line for line in stdout.read_text().splitlines() if "Total Time" in line]
+    except OSError:
+        return None
+    return float(lines[-1].split()[-1]) if lines else None
 
 
 def _best(runs: list[dict]) -> dict:
@@ -193,6 +205,12 @@ def curves(fresh: Fresh, install) -> dict:
         a, b = modes[names[0]], modes[names[-1]]
         growth["ndim_exponent_call"] = _exponent(a["ndim"], b["ndim"], a["s"], b["s"])
         growth["ndim_exponent_auto"] = _exponent(a["ndim"], b["ndim"], a["auto_s"], b["auto_s"])
+        if a["sweep_total_time_s"] and b["sweep_total_time_s"]:
+            growth["ndim_exponent_sweep_run"] = _exponent(a["ndim"], b["ndim"], a["sweep_total_time_s"],
+                                                          b["sweep_total_time_s"])
+    if lo in ntst and hi in ntst and ntst[lo]["sweep_total_time_s"] and ntst[hi]["sweep_total_time_s"]:
+        growth["ntst_exponent_sweep_run"] = _exponent(lo, hi, ntst[lo]["sweep_total_time_s"],
+                                                      ntst[hi]["sweep_total_time_s"])
     return {"ntst": ntst, "modes": modes, "growth": growth, "errors": errors}
 
 
@@ -229,10 +247,12 @@ def run() -> dict:
               f"(2 workers) {dask['pool_2_workers_s']:.2f} s; dask warm / pool {dask['dask_warm_over_pool']:.2f}")
     print(f"one curve, R1 = 0.04, V {CURVE_V[0]}..{CURVE_V[1]} (compute_curve in-process, best of {CURVE_REPEATS})")
     for n, r in single["ntst"].items():
-        print(f"  NTST {n:4d}: {r['s']:6.3f} s, AUTO {r['auto_s']:6.3f} s, {r['auto_runs']} runs, {r['points']} points, "
+        print(f"  NTST {n:4d}: {r['s']:6.3f} s, AUTO {r['auto_s']:6.3f} s ({r['auto_runs']} runs; the sweep run "
+              f"{r['sweep_total_time_s']} s AUTO Total Time), {r['points']} points, "
               f"events {r['events']}")
     for name, r in single["modes"].items():
-        print(f"  {name:20s} NDIM {r['ndim']}: {r['s']:6.3f} s, AUTO {r['auto_s']:6.3f} s, {r['auto_runs']} runs, "
+        print(f"  {name:20s} NDIM {r['ndim']}: {r['s']:6.3f} s, AUTO {r['auto_s']:6.3f} s ({r['auto_runs']} runs; the "
+              f"sweep run {r['sweep_total_time_s']} s AUTO Total Time), "
               f"{r['points']} points, events {r['events']}")
     for k, v in single["growth"].items():
         print(f"  {k}: {v:.2f}")
