@@ -1,6 +1,11 @@
 """flexmech-auto: stability of high-speed flexible mechanisms with AUTO-07p.
 
-Re-exports only.  The pipeline (Beale & Lee 1996, J. Sound Vib. 192(5) 941-957):
+    import flexmech_auto as fm
+    c = fm.curve("slider_crank", R1=0.04, M=2, mu1=0.085, V_min=0.1, V_max=1.35, out="c")
+    c.events, c.plot(), fm.load_curve("c")
+    b = fm.boundaries("slider_crank", M=2, mu1=0.085, R1=(0.01, 0.25), V_min=0.2, V_max=1.4)
+
+Re-exports only (the API is `flexmech_auto.api`).  The pipeline (Beale & Lee 1996, J. Sound Vib. 192(5) 941-957):
 mechanism energies and constraints -> Lagrange equations with multipliers (eq. 10-14) ->
 C user file for AUTO with the partitioned FUNC of section 3 -> periodic-orbit continuation
 -> fort.7/8/9 -> resonance curves and stability boundaries.
@@ -11,6 +16,9 @@ __version__ = "0.1.0"
 from .fortfiles import (ParseError, read_constants, read_fort7, read_fort8, read_fort9,  # noqa: E402
                         write_constants)
 from .runner import AutoInstall, RunResult, build_executable, run_auto  # noqa: E402
+from .physical import SliderCrankRig, paper_experiment_rig  # noqa: E402
+from .api import BoundaryMap, Curve, boundaries, curve, load_curve  # noqa: E402
 
-__all__ = ["AutoInstall", "ParseError", "RunResult", "build_executable", "read_constants", "read_fort7",
+__all__ = ["AutoInstall", "BoundaryMap", "Curve", "ParseError", "RunResult", "SliderCrankRig", "boundaries",
+           "build_executable", "curve", "load_curve", "paper_experiment_rig", "read_constants", "read_fort7",
            "read_fort8", "read_fort9", "run_auto", "write_constants", "__version__"]

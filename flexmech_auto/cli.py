@@ -1,6 +1,7 @@
 """The `flexmech` command: argparse glue over the pipeline.  No logic of its own.
 
     flexmech info                              the AUTO install in use
+    flexmech build-auto                        build AUTO-07p from public source for this user
     flexmech generate slider_crank | --all     write auto_models/NAME/
     flexmech curve slider_crank --set R1=0.04 --set M=2 --V-min 0.1 --V-max 1.35 --out DIR
     flexmech slider-crank-study --out results/slider_crank     (paper Fig. 4, section 4.1.1)
@@ -46,6 +47,19 @@ def _cmd_info(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_build_auto(args: argparse.Namespace) -> int:
+    from .autobuild import AutoBuildError, build_auto
+
+    try:
+        prefix = build_auto(args.prefix, jobs=args.jobs, force=args.force,
+                            progress=lambda m: print(f"flexmech: {m}", file=sys.stderr, flush=True))
+    except AutoBuildError as err:
+        print(f"flexmech: error: {err}", file=sys.stderr)
+        return 2
+    print(prefix)
+    return 0
+
+
 def _cmd_generate(args: argparse.Namespace) -> int:
     from .codegen.catalog import CATALOG
     from .codegen.write import write_model
@@ -75,17 +89,18 @@ def _plotting_ahead() -> threading.Thread:
 
 
 def _cmd_curve(args: argparse.Namespace) -> int:
-    from .pipeline import compute_curve
+    from .api import curve as compute
 
-    install = AutoInstall.locate(args.auto_dir)
     values = _parse_sets(args.set)
     out = Path(args.out)
     plotting = _plotting_ahead()
-    curve = compute_curve(args.model, values, args.V_min, args.V_max, out, amp_max=args.amp_max, install=install)
+    result = compute(args.model, V_min=args.V_min, V_max=args.V_max, amp_max=args.amp_max, out=out, modes=args.modes,
+                     progress=True, auto_dir=args.auto_dir, **values)
+    curve = result.data
     plotting.join()
     from .plotting import plot_resonance_curves
 
-    title = f"{args.model}: " + ", ".join(f"{k} = {v:g}" for k, v in curve.parameters.items() if k != "V")
+    title = f"{curve.model}: " + ", ".join(f"{k} = {v:g}" for k, v in curve.parameters.items() if k != "V")
     plot_resonance_curves([curve], out / "curve.png", title)
     for e in curve.events:
         print(f"{e.type:3s} V = {e.V:.6f}  amplitude = {e.amplitude:.5f}  ({e.source})")
@@ -120,14 +135,6 @@ def _parse_range(text: str) -> tuple[float, float]:
     return nums[0], nums[1]
 
 
-def _grid(lo: float, hi: float, step: float) -> list[float]:
-    """lo, lo + step, ..., never past hi."""
-    if not step > 0:
-        raise ValueError(f"--sweep takes a step > 0, got {step}")
-    n = int(math.floor((hi - lo) / step + 1e-9)) + 1
-    return [round(lo + k * step, 10) for k in range(n)]
-
-
 def _boundary_bands(result, R1_range, V_range):
     from .analysis.boundaries import unstable_zones
     from .analysis.zones import follow_zones
@@ -137,42 +144,42 @@ def _boundary_bands(result, R1_range, V_range):
 
 
 def _cmd_boundaries(args: argparse.Namespace) -> int:
-    from .pipeline import compute_boundaries, seed_crank_lengths
+    from .api import boundaries as compute
 
-    install = AutoInstall.locate(args.auto_dir)
     values = _parse_sets(args.set)
     lo, hi = _parse_range(args.R1)
+    seed_R1 = None
     if args.seed_R1:
         try:
-            seeds = [float(x) for x in args.seed_R1.split(",")]
+            seed_R1 = [float(x) for x in args.seed_R1.split(",")]
         except ValueError:
             raise ValueError(f"--seed-R1 takes crank lengths separated by commas, got {args.seed_R1!r}") from None
-        outside = [r for r in seeds if not lo <= r <= hi]
+        outside = [r for r in seed_R1 if not lo <= r <= hi]
         if outside:
             raise ValueError(f"--seed-R1 {outside} outside the --R1 range {lo:g}:{hi:g}")
-    else:
-        if args.seeds < 1:
-            raise ValueError(f"--seeds takes a number of seed curves >= 1, got {args.seeds}")
-        seeds = seed_crank_lengths(lo, hi, args.seeds)
-    sweep = _grid(lo, hi, args.sweep) if args.sweep is not None else None
+    elif args.seeds < 1:
+        raise ValueError(f"--seeds takes a number of seed curves >= 1, got {args.seeds}")
+    if args.sweep is not None and not args.sweep > 0:
+        raise ValueError(f"--sweep takes a step > 0, got {args.sweep}")
     out = Path(args.out)
     plotting = _plotting_ahead()
-    result = compute_boundaries(args.model, values, seeds, args.V_min, args.V_max, out, amp_max=args.amp_max,
-                                workers=args.workers, install=install, scheduler=args.scheduler, R1_range=(lo, hi),
-                                sweep_values=sweep)
-    bands = _boundary_bands(result, (lo, hi), (args.V_min, args.V_max))
+    result = compute(args.model, R1=(lo, hi), V_min=args.V_min, V_max=args.V_max, seeds=args.seeds, seed_R1=seed_R1,
+                     sweep=args.sweep, amp_max=args.amp_max, out=out, modes=args.modes, workers=args.workers,
+                     scheduler=args.scheduler, progress=True, auto_dir=args.auto_dir, **values)
     plotting.join()
     from .plotting import plot_boundaries
 
-    title = f"{args.model}: instability zones, " + ", ".join(f"{k} = {v:g}" for k, v in values.items())
-    plot_boundaries(result, bands, out / "boundaries.png", title, label_R1=args.label_R1)
+    name = args.model if args.modes is None else f"{args.model}, {args.modes} modes"
+    title = f"{name}: instability zones, " + ", ".join(f"{k} = {v:g}" for k, v in values.items())
+    plot_boundaries(result.result, result.bands, out / "boundaries.png", title, label_R1=args.label_R1)
     for c in result.curves:
-        _warn_unresolved(c, f" R1 = {c.parameters.get('R1', float('nan')):g}:")
-    failed = [c for c in result.cases if c.status == "failed"]
+        _warn_unresolved(c.data, f" R1 = {c.parameters.get('R1', float('nan')):g}:")
+    failed = [c for c in result.result.cases if c.status == "failed"]
     print(f"{len(result.curves)} curves ({len(result.seeds)} seeds: " + ", ".join(f"{r:g}" for r in result.seeds)
+          + (f"; {len(result.fills)} added between the loci's crossings" if result.fills else "")
           + f"), {len(result.points)} events, {len(result.loci)} loci; wrote {out / 'loci.csv'}, "
           f"{out / 'sweep_events.csv'}, {out / 'boundaries.png'}")
-    if sweep is not None:
+    if args.sweep is not None:
         print(f"cross-check sweep every {args.sweep:g}: {len(result.missed)} of its events on no locus of the seed "
               "curves" + (" (each seeded a locus of its own): " + ", ".join(
                   f"{p.label} at R1 = {p.R1:g}, V = {p.V:.5g}" for p in result.missed) if result.missed else ""))
@@ -283,6 +290,13 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("info", help="show the AUTO install in use")
     p.set_defaults(func=_cmd_info)
 
+    p = sub.add_parser("build-auto", help="build AUTO-07p v0.9.3 from public source (PyPI) for this user")
+    p.add_argument("--prefix", default=None, help="where to build it (default: the user's data directory, "
+                   "where the package looks for it)")
+    p.add_argument("--jobs", type=int, default=None, help="parallel make jobs (default: the cores)")
+    p.add_argument("--force", action="store_true", help="build again even where a build is found")
+    p.set_defaults(func=_cmd_build_auto)
+
     p = sub.add_parser("generate", help="write the generated AUTO model directories")
     p.add_argument("models", nargs="*")
     p.add_argument("--all", action="store_true", help="every model of the catalog")
@@ -296,6 +310,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--V-max", dest="V_max", type=float, default=1.35)
     p.add_argument("--amp-max", dest="amp_max", type=float, default=0.5,
                    help="stop where max|gamma| passes this (default 0.5)")
+    p.add_argument("--modes", type=int, default=None, metavar="N",
+                   help="bending modes on the flexible link (default: the model's own; the paper's is 1)")
     p.add_argument("--out", required=True)
     p.set_defaults(func=_cmd_curve)
 
@@ -315,6 +331,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", type=int, default=None, help="parallel AUTO runs (default: the number of cores)")
     p.add_argument("--scheduler", default=None, help="a dask.distributed scheduler address (optional extra 'dask')")
     p.add_argument("--label-R1", dest="label_R1", type=float, default=0.15, help="label the events of this curve")
+    p.add_argument("--modes", type=int, default=None, metavar="N",
+                   help="bending modes on the flexible link (default: the model's own; the paper's is 1)")
     p.add_argument("--out", required=True)
     p.set_defaults(func=_cmd_boundaries)
 

@@ -39,7 +39,17 @@ from .relocation import (EXTRA_STEPS, REFINE_FACTOR, REFINE_NTST, STEP_MARGIN, L
                          write_constants)
 from .runner import AutoError, AutoInstall, build_executable, run_auto
 
-CSRC = Path(__file__).resolve().parent.parent / "csrc"
+
+
+def _csrc_dir() -> Path:
+    """The hand-written C linked into every model: the copy a wheel ships inside the
+    package (``flexmech_auto/_csrc``, see setup.py), else ``csrc/`` of the checkout."""
+    here = Path(__file__).resolve().parent
+    packaged = here / "_csrc"
+    return packaged if packaged.is_dir() else here.parent / "csrc"
+
+
+CSRC = _csrc_dir()
 CSRC_SOURCES = ("fm_linalg.c", "fm_newton.c", "fm_partition.c")
 DEFAULT_AMP_MAX = 0.5
 # Version of a finished case's files (2: multiplier counts, confirmed events, rejected
@@ -83,7 +93,11 @@ _GENERATOR_FILES = ("parameters.py", "eom.py", "mechanisms/*.py", "codegen/*.py"
 
 
 def _cache_dir() -> Path:
-    return Path(os.environ.get("FLEXMECH_CACHE", Path.home() / ".cache" / "flexmech_auto"))
+    """The model cache: ``$FLEXMECH_CACHE``, else the user's cache directory
+    (``$XDG_CACHE_HOME/flexmech_auto``, else ``~/.cache/flexmech_auto``)."""
+    if os.environ.get("FLEXMECH_CACHE"):
+        return Path(os.environ["FLEXMECH_CACHE"])
+    return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "flexmech_auto"
 
 
 def _generator_fingerprint() -> str:
@@ -722,6 +736,14 @@ DEFAULT_BOUNDARY_SEEDS = 4
 FILL_CURVES = 6
 FILL_ROUNDS = 2
 FILL_MIN_GAP = 0.01
+
+
+def crank_length_grid(lo: float, hi: float, step: float) -> list[float]:
+    """lo, lo + step, ..., never past hi (rounded to 1e-10): a sweep's crank lengths."""
+    if not step > 0:
+        raise ValueError(f"the sweep's step in R1 must be > 0, got {step}")
+    n = int(np.floor((hi - lo) / step + 1e-9)) + 1
+    return [round(lo + k * step, 10) for k in range(n)]
 
 
 def seed_crank_lengths(lo: float, hi: float, n: int = DEFAULT_BOUNDARY_SEEDS) -> list[float]:

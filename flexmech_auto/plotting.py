@@ -42,12 +42,18 @@ def draw_curve(ax, curve: ResonanceCurve, color, label: str, x_scale: float = 1.
         ax.plot(e.V * x_scale, e.amplitude * y_scale, marker=marker, color=ecolor, ms=6, mfc="none", mew=1.5)
 
 
-def _legend_for_events(ax, kinds) -> None:
+def legend_for_events(ax, kinds) -> None:
+    """Legend entries for the event markers of `kinds` and the two line styles, each
+    once on an axes however many curves are drawn on it."""
+    have = {line.get_label() for line in ax.get_lines()}
     for kind in kinds:
         marker, color = EVENT_MARKERS[kind]
-        ax.plot([], [], marker=marker, color=color, ls="none", mfc="none", mew=1.5, label=f"{kind}: {EVENT_MEANING[kind]}")
-    ax.plot([], [], color="0.3", ls="-", label="stable period-1")
-    ax.plot([], [], color="0.3", ls="--", lw=1.0, label="unstable period-1")
+        label = f"{kind}: {EVENT_MEANING[kind]}"
+        if label not in have:
+            ax.plot([], [], marker=marker, color=color, ls="none", mfc="none", mew=1.5, label=label)
+    for label, style, width in (("stable period-1", "-", 1.6), ("unstable period-1", "--", 1.0)):
+        if label not in have:
+            ax.plot([], [], color="0.3", ls=style, lw=width, label=label)
 
 
 AMPLITUDE_LABEL = r"amplitude  max$|\gamma|$  (mid-span deflection / L)"
@@ -102,7 +108,7 @@ def plot_resonance_curves(curves: list[ResonanceCurve], path: Path, title: str, 
         label = labels[k] if labels else ", ".join(f"{n} = {v:g}" for n, v in curve.parameters.items() if n == "R1")
         draw_curve(ax, curve, colors[k % len(colors)], label)
     kinds = sorted({e.type for c in curves for e in c.events}, key=list(EVENT_MARKERS).index)
-    _legend_for_events(ax, kinds)
+    legend_for_events(ax, kinds)
     if beam_limit is not None:
         ax.axhline(beam_limit, color="0.6", lw=0.8, ls=":")
         ax.text(ax.get_xlim()[0], beam_limit, " beam-theory limit (paper: amplitudes > 0.15)", va="bottom",
@@ -137,13 +143,20 @@ def _label_offsets(points) -> list[tuple[int, int]]:
 
 
 def plot_boundaries(boundaries, bands, path: Path, title: str, label_R1: float | None = None) -> Path:
+    """`draw_boundaries` on a figure of its own, with `title`, written to `path`."""
+    fig = Figure(figsize=(7.5, 5.5))
+    ax = fig.subplots()
+    draw_boundaries(ax, boundaries, bands, label_R1)
+    ax.set_title(title)
+    return save_figure(fig, path)
+
+
+def draw_boundaries(ax, boundaries, bands, label_R1: float | None = None) -> None:
     """Instability zones in the (V, R1) plane (paper Fig. 5): loci as lines (J: folds,
     P: period doublings), each zone shaded by kind between the loci that bound it
     (`analysis.zones.follow_zones`), the seed curves' crank lengths as thin lines with
-    their events, the events of any cross-checking sweep as small markers, and the
-    events of the curve nearest `label_R1` labelled."""
-    fig = Figure(figsize=(7.5, 5.5))
-    ax = fig.subplots()
+    their events, the events of the further curves as small markers, and the events of
+    the curve nearest `label_R1` labelled."""
     for band in bands:
         ax.fill_betweenx(band.R1, band.V_low, band.V_high, color=ZONE_COLORS[band.kind], lw=0)
     for locus in boundaries.loci:
@@ -180,7 +193,6 @@ def plot_boundaries(boundaries, bands, path: Path, title: str, label_R1: float |
         ax.plot([], [], "v", color="0.3", mfc="none", ls="none", label="sweep events")
     ax.set_xlabel("non-dimensional crank speed V")
     ax.set_ylabel("non-dimensional crank length R1 = a / L")
-    ax.set_title(title)
     V_low = [float(np.min(b.V_low)) for b in bands] + [float(np.min(l.V)) for l in boundaries.loci]
     if V_low:
         ax.set_xlim(min(V_low) * 0.95, None)
@@ -188,7 +200,6 @@ def plot_boundaries(boundaries, bands, path: Path, title: str, label_R1: float |
     ax.set_ylim(0, max(R1_top) * 1.03 if R1_top else None)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, loc="upper right")
-    return save_figure(fig, path)
 
 
 def plot_experiment(cases, rig, path: Path, title: str) -> Path:
@@ -202,7 +213,7 @@ def plot_experiment(cases, rig, path: Path, title: str) -> Path:
     for k, case in enumerate(cases):
         draw_curve(ax, case.curve, colors[k % len(colors)], f"crank {case.crank_length_in:g} in (R1 = {case.R1:.4f})",
                    x_scale=to_rpm, y_scale=to_in)
-    _legend_for_events(ax, sorted({e.type for c in cases for e in c.curve.events}, key=list(EVENT_MARKERS).index))
+    legend_for_events(ax, sorted({e.type for c in cases for e in c.curve.events}, key=list(EVENT_MARKERS).index))
     ax.set_xlabel("crank speed [rpm]")
     ax.set_ylabel("mid-span rod deflection [in]")
     ax.set_title(title)

@@ -101,13 +101,16 @@ class AutoInstall:
 
     @classmethod
     def locate(cls, auto_dir: str | os.PathLike | None = None) -> "AutoInstall":
-        """Find AUTO: the argument, then ``$AUTO_DIR``, then ``make auto``'s build, then Debian.
+        """Find AUTO: the argument, then ``$AUTO_DIR``, then ``make auto``'s build in a
+        checkout, then ``flexmech build-auto``'s in the user's data directory, then Debian.
 
         Raises
         ------
         AutoNotFoundError
             With every place looked at and what was missing there, and how to fix it.
         """
+        from .autobuild import default_prefix
+
         candidates: list[tuple[str, Path]] = []
         if auto_dir is not None:
             candidates.append(("argument", Path(auto_dir)))
@@ -115,6 +118,7 @@ class AutoInstall:
             candidates.append(("AUTO_DIR", Path(os.environ["AUTO_DIR"])))
         else:
             candidates.append(("project build", _project_root() / PROJECT_BUILD_SUBDIR))
+            candidates.append(("flexmech build-auto", default_prefix()))
             candidates.append(("Debian", DEBIAN_AUTO_DIR))
         problems = []
         for source, root in candidates:
@@ -128,8 +132,8 @@ class AutoInstall:
         raise AutoNotFoundError(
             "no usable AUTO-07p install found. Looked at:\n"
             + "\n".join(problems)
-            + "\nFix: run `make auto` in the project (builds AUTO-07p v0.9.3 from source into "
-            "build/auto-07p), or set AUTO_DIR to an existing build (a directory with "
+            + "\nFix: run `flexmech build-auto` (builds AUTO-07p v0.9.3 from public source into "
+            f"{default_prefix()}), or `make auto` in a checkout, or set AUTO_DIR to an existing build (a directory with "
             "lib/libauto_c.a and lib/*.o), e.g. AUTO_DIR=/usr/lib/auto-07p after "
             "`apt-get install auto-07p`."
         )

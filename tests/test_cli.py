@@ -73,9 +73,9 @@ def test_slider_crank_curve_command_writes_csv_json_png_and_raw_files(auto_insta
 
 
 def test_crank_length_sweep_grid_never_passes_its_upper_end():
-    from flexmech_auto.cli import _grid
-    assert _grid(0.01, 0.27, 0.1) == [0.01, 0.11, 0.21]
-    assert _grid(0.01, 0.05, 0.01) == [0.01, 0.02, 0.03, 0.04, 0.05]
+    from flexmech_auto.pipeline import crank_length_grid
+    assert crank_length_grid(0.01, 0.27, 0.1) == [0.01, 0.11, 0.21]
+    assert crank_length_grid(0.01, 0.05, 0.01) == [0.01, 0.02, 0.03, 0.04, 0.05]
 
 
 @pytest.mark.parametrize("args, words", [
@@ -84,6 +84,7 @@ def test_crank_length_sweep_grid_never_passes_its_upper_end():
     (["--seeds", "0"], ["--seeds", ">= 1"]),
     (["--seed-R1", "0.04,0.5"], ["--seed-R1", "0.5", "outside"]),
     (["--sweep", "0"], ["--sweep", "step > 0"]),
+    (["--modes", "0"], ["modes", "between 1 and 6"]),
 ])
 def test_slider_crank_boundaries_refuse_bad_ranges_in_one_line(args, words, capsys, tmp_path):
     rc = main(["boundaries", "slider_crank", *args, "--out", str(tmp_path / "b")])

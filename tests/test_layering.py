@@ -15,7 +15,8 @@ ALLOWED = {
     "mechanisms": {"parameters"},
     "eom": {"mechanisms"},
     "codegen": {"eom", "mechanisms"},
-    "runner": set(),
+    "runner": {"autobuild"},
+    "autobuild": set(),
     "native": {"runner"},
     "fortfiles": set(),
     "analysis": {"fortfiles", "reference"},
@@ -26,9 +27,10 @@ ALLOWED = {
     "relocation": {"codegen", "runner", "fortfiles", "analysis", "atomic"},
     "pipeline": {"mechanisms", "eom", "codegen", "runner", "fortfiles", "analysis", "physical", "reference",
                  "atomic", "relocation", "parameters"},
-    "cli": {"mechanisms", "eom", "codegen", "runner", "fortfiles", "analysis", "physical",
-            "plotting", "pipeline", "reference", "__init__", "atomic", "relocation"},
-    "__init__": {"runner", "fortfiles", "mechanisms", "eom", "codegen", "analysis", "pipeline"},
+    "api": {"codegen", "runner", "analysis", "pipeline", "plotting", "physical"},
+    "cli": {"autobuild", "mechanisms", "eom", "codegen", "runner", "fortfiles", "analysis", "physical",
+            "plotting", "pipeline", "reference", "__init__", "atomic", "relocation", "api"},
+    "__init__": {"runner", "fortfiles", "mechanisms", "eom", "codegen", "analysis", "pipeline", "physical", "api"},
     "__main__": {"cli"},
 }
 
@@ -81,7 +83,8 @@ def test_package_imports_go_one_way():
 # Third-party packages each layer may import (STYLE.md section 1): the runner stdlib only,
 # the readers numpy only, the symbolic layers sympy only.
 THIRD_PARTY = {
-    "runner": set(),
+    "runner": {"autobuild"},
+    "autobuild": set(),
     "fortfiles": {"numpy"},
     "mechanisms": {"sympy"},
     "eom": {"sympy"},

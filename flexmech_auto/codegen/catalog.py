@@ -139,6 +139,8 @@ def model_name(name: str, n_modes: int | None) -> str:
     """The model of `name` with `n_modes` bending modes (None: as named)."""
     if n_modes is None:
         return name
+    if isinstance(n_modes, bool) or not isinstance(n_modes, int) or not 1 <= n_modes <= MAX_MODES:
+        raise ValueError(f"the number of modes must be an integer between 1 and {MAX_MODES}, got {n_modes!r}")
     match = _MODES.match(name)
     base = match["base"] if match and match["base"] in CATALOG else name
     entry = catalog_entry(base)

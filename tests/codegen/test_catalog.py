@@ -30,3 +30,9 @@ def test_unknown_model_or_mode_count_is_refused_by_name(name, words):
     with pytest.raises(ValueError) as err:
         catalog_entry(name)
     assert all(w in str(err.value) for w in words)
+
+
+@pytest.mark.parametrize("n", [0, 7, 1.5, True])
+def test_a_number_of_modes_outside_1_to_6_is_refused(n):
+    with pytest.raises(ValueError, match="between 1 and 6"):
+        model_name("slider_crank", n)

@@ -1,0 +1,291 @@
+"""The Python API: one call per study, for notebooks and scripts.
+
+    >>> import flexmech_auto as fm
+    >>> c = fm.curve("slider_crank", R1=0.04, M=2, mu1=0.085, V_min=0.1, V_max=1.35)  # doctest: +SKIP
+    >>> [(e.type, round(e.V, 4)) for e in c.events]                                   # doctest: +SKIP
+    [('LP', 0.8034), ('LP', 0.5252), ('PD', 1.0714)]
+    >>> c.plot()                                                                      # doctest: +SKIP
+    >>> b = fm.boundaries("slider_crank", M=2, mu1=0.085, R1=(0.01, 0.25), V_min=0.2, V_max=1.4)  # doctest: +SKIP
+
+Each call validates its parameters before AUTO runs (a ValueError naming the parameter
+and its range), runs in its own directory `out` (or, with ``out=None``, in a temporary
+one of which only the parsed results are kept), and returns a result object whose
+``plot()`` draws the figure of the matching `flexmech` command.  The `flexmech` command
+is a thin layer over these functions.
+
+Parameters are non-dimensional (Beale & Lee 1996, eq. 34): R1 = crank length / rod
+length, V = crank speed / the rod's first pinned-pinned bending frequency, M = slider
+(or follower) mass / rod mass, mu1 the modal damping of eq. 35, F the gas force.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import tempfile
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Callable, Sequence
+
+import numpy as np
+
+from .analysis.boundaries import BoundaryPoint, Locus, unstable_zones
+from .analysis.resonance import Event, RejectedLabel, ResonanceCurve, Unresolved
+from .analysis.zones import Band, follow_zones
+from .codegen.catalog import model_name
+from .pipeline import (DEFAULT_AMP_MAX, DEFAULT_BOUNDARY_SEEDS, Boundaries, compute_boundaries, compute_curve,
+                       crank_length_grid, seed_crank_lengths)
+from .pipeline import load_curve as _load_curve
+from .runner import AutoInstall
+
+Progress = Callable[[str], None] | bool | None
+
+
+def _say(progress: Progress) -> Callable[[str], None] | None:
+    """True: progress lines on stderr (as the `flexmech` command); False or None: quiet."""
+    if progress is True:
+        return lambda message: print(message, file=sys.stderr, flush=True)
+    return progress or None
+
+
+def _install(auto_dir: str | os.PathLike | None) -> AutoInstall:
+    return AutoInstall.locate(auto_dir)
+
+
+@dataclass(frozen=True)
+class Curve:
+    """One resonance curve (paper Figs. 4 and 8): the periodic orbits of the crank-driven
+    mechanism against the crank speed V, with their stability and every event.
+
+    Attributes
+    ----------
+    data : ResonanceCurve
+        The curve itself: arrays `V`, `amplitude` (max |gamma| over the orbit, the
+        rod's mid-span deflection / L), `stable`, `piece`, the Floquet multipliers, and
+        AUTO's raw files (`raw`, empty when computed with ``out=None``).
+    out : Path or None
+        The directory holding ``curve.csv``, ``multipliers.csv``, ``events.json``,
+        ``curve.png`` (CLI) and AUTO's files in ``raw/``.
+    """
+
+    data: ResonanceCurve
+    out: Path | None = None
+
+    @property
+    def model(self) -> str:
+        return self.data.model
+
+    @property
+    def parameters(self) -> dict:
+        """Parameter values of the curve by name (V excepted: it is swept)."""
+        return dict(self.data.parameters)
+
+    @property
+    def events(self) -> list[Event]:
+        """Folds (LP, jumps), flips (PD, period doublings) and tori (TR), in order along
+        the curve, each located by AUTO and confirmed by the Floquet multipliers."""
+        return list(self.data.events)
+
+    @property
+    def rejected(self) -> list[RejectedLabel]:
+        """AUTO labels the multipliers contradict, with the reason."""
+        return list(self.data.rejected)
+
+    @property
+    def unresolved(self) -> list[Unresolved]:
+        """Stability changes no AUTO run could locate, with their bracket."""
+        return list(self.data.unresolved)
+
+    @property
+    def V(self) -> np.ndarray:
+        return self.data.V
+
+    @property
+    def amplitude(self) -> np.ndarray:
+        return self.data.amplitude
+
+    @property
+    def stable(self) -> np.ndarray:
+        return self.data.stable
+
+    def plot(self, ax=None, label: str | None = None, color=None):
+        """Amplitude against V, stable orbits solid and unstable dashed, events marked
+        (paper Fig. 4).  Draws on `ax` (default: a new pyplot figure); returns the Axes."""
+        from .plotting import EVENT_MARKERS, draw_curve, legend_for_events
+
+        if ax is None:
+            import matplotlib.pyplot as plt
+
+            _, ax = plt.subplots(figsize=(7.5, 5.0))
+        label = label or ", ".join(f"{k} = {v:g}" for k, v in self.parameters.items() if k == "R1")
+        # one colour of matplotlib's cycle per curve drawn on these axes
+        drawn = getattr(ax, "_flexmech_curves", 0)
+        ax._flexmech_curves = drawn + 1
+        draw_curve(ax, self.data, color or f"C{drawn % 10}", label)
+        legend_for_events(ax, sorted({e.type for e in self.events}, key=list(EVENT_MARKERS).index))
+        ax.set_xlabel("crank speed V")
+        ax.set_ylabel(r"amplitude max$|\gamma|$")
+        ax.legend(fontsize=8)
+        return ax
+
+
+@dataclass(frozen=True)
+class BoundaryMap:
+    """Stability boundaries in the (R1, V) plane (paper Figs. 5 and 9).
+
+    Attributes
+    ----------
+    loci : list of Locus
+        AUTO's two-parameter continuations (ISW=2) of folds (LP) and flips (PD).
+    points : list of BoundaryPoint
+        The folds and flips of every curve, labelled J1, P2, ... along each as the paper does.
+    bands : list of Band
+        The instability zones, each between the two loci that bound it.
+    curves : list of Curve
+        The seed curves, the curves added between the loci's crossings and any sweep.
+    seeds, fills : tuple of float
+        Crank lengths of the seed curves and of the added ones.
+    missed : list of BoundaryPoint
+        Events of a cross-checking sweep that lay on no seed locus.
+    out : Path or None
+    """
+
+    loci: list[Locus]
+    points: list[BoundaryPoint]
+    bands: list[Band]
+    curves: list[Curve]
+    seeds: tuple
+    fills: tuple
+    missed: list[BoundaryPoint]
+    out: Path | None = None
+    result: Boundaries | None = None
+
+    def plot(self, ax=None, label_R1: float | None = None):
+        """The zones shaded between their loci, the loci and the curves' events (paper
+        Fig. 5).  Draws on `ax` (default: a new pyplot figure); returns the Axes."""
+        from .plotting import draw_boundaries
+
+        if ax is None:
+            import matplotlib.pyplot as plt
+
+            _, ax = plt.subplots(figsize=(7.5, 5.5))
+        draw_boundaries(ax, self.result, self.bands, label_R1=label_R1)
+        return ax
+
+
+def _in(out, prefix: str):
+    """(directory, temporary directory or None) for a call's `out`."""
+    if out is not None:
+        return Path(out), None
+    tmp = tempfile.TemporaryDirectory(prefix=f"flexmech-{prefix}-")
+    return Path(tmp.name), tmp
+
+
+def curve(model: str, *, V_min: float = 0.1, V_max: float = 1.35, amp_max: float = DEFAULT_AMP_MAX,
+          out: str | os.PathLike | None = None, modes: int | None = None, progress: Progress = None,
+          auto_dir: str | os.PathLike | None = None, workers: int | None = None, **parameters: float) -> Curve:
+    """One resonance curve of `model` at the given parameters, swept in V.
+
+    Parameters
+    ----------
+    model : str
+        A catalog model (``slider_crank``, ``four_bar``, ... ; ``NAME_Nmode`` for N
+        bending modes).
+    V_min, V_max : float
+        The crank-speed range (non-dimensional, eq. 34).
+    amp_max : float
+        The sweep stops where max |gamma| passes it; the curve then falls into pieces,
+        which seed homotopies at further speeds find.
+    out : path or None
+        Directory of the results and of AUTO's raw files; None: a temporary one, of
+        which only the parsed curve is kept.
+    modes : int, optional
+        Bending modes on the flexible link (default: the model's own, 1 for the paper's).
+    progress : bool or callable
+        True: progress lines on stderr; a callable receives them.
+    **parameters : float
+        The model's parameters by name (R1, M, mu1, F, ...); the rest take defaults.
+
+    Raises
+    ------
+    ValueError
+        A parameter outside its range, an unknown name, or V given as a value.
+    """
+    where, tmp = _in(out, "curve")
+    try:
+        data = compute_curve(model_name(model, modes), parameters, V_min, V_max, where, amp_max=amp_max,
+                             install=_install(auto_dir), progress=_say(progress), workers=workers)
+    finally:
+        if tmp is not None:
+            tmp.cleanup()
+    return Curve(data if tmp is None else replace(data, raw={}), None if tmp is not None else where)
+
+
+def load_curve(out: str | os.PathLike) -> Curve:
+    """A curve back from the directory a `curve` call (or ``flexmech curve``) wrote."""
+    return Curve(_load_curve(out), Path(out))
+
+
+def boundaries(model: str, *, R1: tuple[float, float] = (0.01, 0.25), V_min: float = 0.2, V_max: float = 1.4,
+               seeds: int = DEFAULT_BOUNDARY_SEEDS, seed_R1: Sequence[float] | None = None,
+               sweep: float | None = None, fill: bool = True, amp_max: float = DEFAULT_AMP_MAX,
+               out: str | os.PathLike | None = None, modes: int | None = None, workers: int | None = None,
+               scheduler: str | None = None, progress: Progress = None,
+               auto_dir: str | os.PathLike | None = None, **parameters: float) -> BoundaryMap:
+    """The stability boundaries of `model` in the (R1, V) plane.
+
+    AUTO continues the folds and flips of a few seed curves in (V, R1) over the range
+    `R1`; where the loci cross, turn or end between two curves, a curve is added there
+    (`fill`), and each instability zone is followed between the loci that bound it.
+
+    Parameters
+    ----------
+    R1 : (float, float)
+        The crank-length range of the map.
+    seeds : int
+        Seed curves at the middles of that many equal parts of the range; or
+    seed_R1 : sequence of float
+        their crank lengths.
+    sweep : float, optional
+        Also a curve every `sweep` across the range, to cross-check the loci: its
+        events on no seed locus are in ``missed`` (each seeds a locus of its own).
+    workers, scheduler
+        Curves in parallel: a local pool of `workers` processes (default: the cores),
+        or a dask.distributed scheduler address.
+    **parameters : float
+        The model's fixed parameters (M, mu1, ...); R1 is the range, V the sweep.
+
+    Other parameters are those of `curve`.
+    """
+    try:
+        lo, hi = (float(x) for x in R1)
+    except (TypeError, ValueError):
+        raise ValueError(f"R1 is the crank-length range of the map: give it as R1=(a, b), got {R1!r}") from None
+    if not 0 < lo < hi:
+        raise ValueError(f"R1 takes a range (a, b) with 0 < a < b, got {R1!r}")
+    if "R1" in parameters:
+        raise ValueError("R1 is the range of the map: give it as R1=(a, b)")
+    if seed_R1 is not None:
+        seed_list = [float(r) for r in seed_R1]
+        outside = [r for r in seed_list if not lo <= r <= hi]
+        if not seed_list or outside:
+            raise ValueError(f"seed_R1 must be crank lengths inside the range {lo:g}..{hi:g}, got {list(seed_R1)}")
+    else:
+        if int(seeds) < 1:
+            raise ValueError(f"seeds takes a number of seed curves >= 1, got {seeds}")
+        seed_list = seed_crank_lengths(lo, hi, int(seeds))
+    grid = crank_length_grid(lo, hi, sweep) if sweep is not None else None
+    where, tmp = _in(out, "boundaries")
+    try:
+        result = compute_boundaries(model_name(model, modes), parameters, seed_list, V_min, V_max, where,
+                                    amp_max=amp_max, workers=workers, install=_install(auto_dir),
+                                    progress=_say(progress), scheduler=scheduler, R1_range=(lo, hi),
+                                    sweep_values=grid, fill=fill)
+    finally:
+        if tmp is not None:
+            tmp.cleanup()
+    zones = [z for c in result.curves for z in unstable_zones(c)]
+    bands = follow_zones(zones, result.loci, (lo, hi), (V_min, V_max))
+    curves = [Curve(c if tmp is None else replace(c, raw={})) for c in result.curves]
+    return BoundaryMap(list(result.loci), list(result.points), bands, curves, tuple(result.seeds),
+                       tuple(result.fills), list(result.missed), None if tmp is not None else where, result)
