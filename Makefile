@@ -6,16 +6,21 @@
 # Nothing else of pyfurc is used or installed.  Set AUTO_DIR to use an existing build as is.
 
 SHELL        := /bin/bash
+# PYTHON makes the venvs; a venv is made by one Python, so another PYTHON needs another VENV
+# (make test PYTHON=python3.13 VENV=.venv-3.13); `check-venv` refuses a mismatch.
 PYTHON       ?= python3
-VENV         := .venv
+VENV         ?= .venv
 PY           := $(VENV)/bin/python
+PYVER        := import sys; print("%d.%d" % sys.version_info[:2])
 BUILD        := build
 AUTO_SDIST   := pyfurc-0.2.4.tar.gz
 AUTO_SHA256  := 613f78a251df4b842348f70381188d0872a84fa58b99f2bb6b24008392334af1
 AUTO_BUILD   := $(CURDIR)/$(BUILD)/auto-07p
 AUTO_LIB     := $(AUTO_BUILD)/lib/libauto_c.a
-# AUTO's own Python parsers (reference for the parser tests) need numpy 1.23.x.
-REF_VENV     := $(BUILD)/auto-ref-venv
+# AUTO's own Python parsers (the reference of the parser tests) run in a helper venv of
+# the same PYTHON, one per VENV: build/auto-ref-venv for .venv, build/auto-ref-venv-3.13
+# for .venv-3.13.
+REF_VENV     ?= $(BUILD)/auto-ref-$(patsubst .%,%,$(notdir $(abspath $(VENV))))
 # AUTO is built with OpenMP; on 2 cores its default threading can slow a run 8x when
 # another process is busy.  The runner sets OMP_NUM_THREADS for every AUTO process;
 # this default covers anything started from make.
@@ -28,7 +33,7 @@ else
   AUTO_TARGET := check-auto-dir
 endif
 
-.PHONY: all venv auto check-auto-dir gfortran test test-fast slider_crank four_bar experiment boundaries bench models check-generated clean distclean ref-venv
+.PHONY: all venv auto check-auto-dir gfortran test test-fast slider_crank four_bar experiment boundaries bench models check-generated clean distclean ref-venv check-venv
 
 all: test
 
@@ -49,10 +54,11 @@ gfortran:
 	  fi; \
 	fi
 
-## venv: a local .venv with an editable install of the package and its test extra.
+## venv: a local .venv (or VENV) with an editable install of the package and its test extra.
 venv: $(VENV)/.installed
-$(VENV)/.installed: pyproject.toml | gfortran
+$(VENV)/.installed: pyproject.toml | check-venv gfortran
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	@echo '*' > $(VENV)/.gitignore
 	$(PY) -m pip install -q --upgrade pip
 	$(PY) -m pip install -q -e '.[test]'
 	@touch $@
@@ -85,19 +91,40 @@ check-auto-dir:
 	@test -f "$(AUTO_DIR)/lib/libauto_c.a" || { echo "error: AUTO_DIR=$(AUTO_DIR) has no lib/libauto_c.a; unset AUTO_DIR to build AUTO here with 'make auto'" >&2; exit 1; }
 	@echo "using the AUTO build in AUTO_DIR=$(AUTO_DIR)"
 
-## ref-venv: a helper venv with numpy 1.23.5 for AUTO's own parsers (tests only).
-ref-venv: $(REF_VENV)/.installed
-# numpy 1.23.5 has wheels up to Python 3.11; where it cannot be installed, the tests that
-# compare with AUTO's parsers skip and say why, and everything else still runs.
-$(REF_VENV)/.installed: | gfortran
+## check-venv: VENV (when it exists) was made by PYTHON's version; else say what to do.
+check-venv:
+	@want=$$($(PYTHON) -c '$(PYVER)' 2>/dev/null) \
+	  || { echo "error: PYTHON=$(PYTHON) does not run; give a Python >= 3.11 (make $(or $(MAKECMDGOALS),all) PYTHON=python3.13)" >&2; exit 1; }; \
+	if [ -e $(PY) ]; then \
+	  have=$$($(PY) -c '$(PYVER)' 2>/dev/null || echo "a Python that no longer runs"); \
+	  if [ "$$have" != "$$want" ]; then \
+	    echo "error: $(VENV) was made with Python $$have, PYTHON=$(PYTHON) is Python $$want: give it a venv of its own" \
+	      "(make $(or $(MAKECMDGOALS),all) PYTHON=$(PYTHON) VENV=.venv-$$want) or remove $(VENV)" >&2; exit 1; \
+	  fi; \
+	fi
+
+## ref-venv: a helper venv with a current numpy for AUTO's own parsers (tests and bench only).
+## AUTO 0.9.3's parsers were written for numpy < 1.24: tests/auto_reference/auto_numpy_compat.py
+## gives them back what they use of it (the alias numpy.bool, numpy 1.23's `array == []`);
+## a .pth file loads it in this venv only.  Redone with VENV: a venv of another Python is made anew.
+ref-venv: $(REF_VENV)/.ready
+$(REF_VENV)/.ready: $(VENV)/.installed | check-venv gfortran
+	@if [ -x $(REF_VENV)/bin/python ] && [ "$$($(REF_VENV)/bin/python -c '$(PYVER)' 2>/dev/null)" != "$$($(PYTHON) -c '$(PYVER)')" ]; then \
+	  echo "$(REF_VENV) is of another Python: made anew with $(PYTHON)"; rm -rf $(REF_VENV); fi
 	@test -x $(REF_VENV)/bin/python || $(PYTHON) -m venv $(REF_VENV)
-	@$(REF_VENV)/bin/python -m pip install -q 'numpy==1.23.5' \
-	  || echo "warning: numpy 1.23.5 (for AUTO's own parsers) could not be installed for $$($(PYTHON) --version); the reference comparisons will be skipped" >&2
+	@$(REF_VENV)/bin/python -m pip install -q --upgrade 'numpy>=2' \
+	  || { echo "error: could not install numpy (for AUTO's own parsers, the reference of the parser tests) into $(REF_VENV)" >&2; exit 1; }
+	@site=$$($(REF_VENV)/bin/python -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])') && \
+	  printf '%s\n%s\n' '$(CURDIR)/tests/auto_reference' 'import auto_numpy_compat; auto_numpy_compat.install()' \
+	    > "$$site/flexmech_auto_numpy_compat.pth"
+	@$(REF_VENV)/bin/python -c 'import numpy, auto_numpy_compat, sys; print("reference venv $(REF_VENV): Python %d.%d, numpy %s" % (sys.version_info[:2] + (numpy.__version__,)))'
 	@touch $@
 
 ## test: everything, against the real AUTO executables.
+# The comparisons with AUTO's own parsers run in REF_VENV; one that cannot run fails
+# (FLEXMECH_SKIP_AUTO_REFERENCE=1 skips them instead, saying so).
 test: venv auto ref-venv
-	$(PY) -m pytest -q
+	FLEXMECH_AUTO_REF_PYTHON=$(abspath $(REF_VENV))/bin/python $(PY) -m pytest -q
 
 ## test-fast: the tests that need no AUTO run (while editing).
 test-fast: venv

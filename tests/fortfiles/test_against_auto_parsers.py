@@ -1,11 +1,20 @@
 """Our readers against AUTO's own: python/auto/parseB.py, parseS.py, parseD.py, parseC.py.
 
-AUTO-07p v0.9.3's parsers need numpy 1.23 (numpy.bool), so they run in the helper venv
-build/auto-ref-venv (``make ref-venv``) in one subprocess, which dumps what they read as
-JSON (floats as repr: exact).  Inputs: the output of eleven demos run with our runner
-(see conftest.DEMO_STAGES: equilibria, periodic orbits, BVPs, a parabolic PDE, HomCont;
-folds, Hopf, branch points with switching, period doubling, torus, user points) and
-every constants file of AUTO's demos.
+AUTO-07p v0.9.3's parsers run in the helper venv build/auto-ref-venv (``make ref-venv``:
+the same Python as the tests, a current numpy; `make test` names it in
+FLEXMECH_AUTO_REF_PYTHON) in one subprocess, which dumps what they read as JSON (floats as
+repr: exact).  They were written for numpy < 1.24: tests/auto_reference/auto_numpy_compat.py,
+loaded first in that subprocess only, gives them back what they use of numpy 1.23 (the
+alias numpy.bool, `array == []` answering False).  With numpy 1.23.5 and with numpy 2.5
+(Python 3.11, 3.12, 3.13) they read every input below the same, to the last bit.
+A reference that cannot run (no reference venv, no numpy in it, AUTO's python/ missing,
+the parsers failing) fails the tests that need it, saying how to build it;
+FLEXMECH_SKIP_AUTO_REFERENCE=1 skips them instead (with that reason).
+
+Inputs: the output of eleven demos run with our runner (see conftest.DEMO_STAGES:
+equilibria, periodic orbits, BVPs, a parabolic PDE, HomCont; folds, Hopf, branch points
+with switching, period doubling, torus, user points) and every constants file of AUTO's
+demos.
 
 Compared: for fort.7 every branch's BR, column names, PT, TY, LAB and every value; for
 fort.8 every header field, mesh, state, free-parameter index, direction and parameter;
@@ -29,12 +38,17 @@ from .conftest import ROOT, STAGE_NAMES
 
 pytestmark = pytest.mark.auto
 
-REF_PYTHON = ROOT / "build" / "auto-ref-venv" / "bin" / "python"
+REF_PYTHON = Path(os.environ.get("FLEXMECH_AUTO_REF_PYTHON") or ROOT / "build" / "auto-ref-venv" / "bin" / "python")
+COMPAT_DIR = ROOT / "tests" / "auto_reference"    # auto_numpy_compat.py
+SKIP_VARIABLE = "FLEXMECH_SKIP_AUTO_REFERENCE"
 RTOL = 1e-12  # relative agreement required between our numbers and AUTO's parsers'
 
 # Runs inside the reference venv: reads a job list, writes what AUTO's parsers return.
 DUMPER = r'''
-import json, re, sys
+import json, platform, re, sys
+import auto_numpy_compat                    # before any of AUTO's modules
+auto_numpy_compat.install()
+import numpy
 from auto import parseB, parseC, parseD, parseS
 
 def fort7(path):
@@ -87,22 +101,34 @@ for kind, path in jobs:
         result[path] = {"ok": {"b": fort7, "s": fort8, "d": fort9, "c": constants}[kind](path)}
     except Exception as err:  # reported per file by the test
         result[path] = {"error": repr(err)}
-json.dump(result, open(sys.argv[2], "w"))
+result = {"files": result, "python": platform.python_version(), "numpy": numpy.__version__,
+          "compat": auto_numpy_compat.APPLIED}
+with open(sys.argv[2], "w") as f:
+    json.dump(result, f)
 '''
+
+HOW_TO_BUILD = (f"build it with `make ref-venv` (or run the tests with `make test`), or point "
+                f"FLEXMECH_AUTO_REF_PYTHON at a Python with numpy; {SKIP_VARIABLE}=1 skips these comparisons")
+
+
+def _cannot_run(why: str):
+    """A reference that cannot run fails the test, unless the skip is asked for."""
+    if os.environ.get(SKIP_VARIABLE, "") not in ("", "0"):
+        pytest.skip(f"comparisons with AUTO's own parsers skipped ({SKIP_VARIABLE} is set): {why}")
+    pytest.fail(f"AUTO's own parsers (the reference) cannot run: {why}; {HOW_TO_BUILD}", pytrace=False)
 
 
 @pytest.fixture(scope="module")
 def reference(demo_runs, auto_install_for_demos, tmp_path_factory):
     """What AUTO's parsers read from every demo output file and constants file."""
     if not REF_PYTHON.is_file():
-        pytest.skip(f"no reference venv at {REF_PYTHON}: run `make ref-venv` (python3 venv with numpy==1.23.5)")
-    probe = subprocess.run([str(REF_PYTHON), "-c", "import numpy; assert numpy.__version__.startswith('1.23')"],
-                           capture_output=True)
-    if probe.returncode != 0:   # make ref-venv warns when numpy 1.23 has no wheel for this Python
-        pytest.skip(f"the reference venv {REF_PYTHON} has no numpy 1.23 (AUTO 0.9.3's parsers need it)")
+        _cannot_run(f"no reference Python at {REF_PYTHON}")
+    probe = subprocess.run([str(REF_PYTHON), "-c", "import numpy"], capture_output=True, text=True)
+    if probe.returncode != 0:
+        _cannot_run(f"{REF_PYTHON} cannot import numpy: {probe.stderr.strip().splitlines()[-1:]}")
     python_dir = auto_install_for_demos.python_dir
     if not (python_dir / "auto" / "parseS.py").is_file():
-        pytest.skip(f"AUTO's python parsers are missing in {python_dir}")
+        _cannot_run(f"AUTO's python parsers are missing in {python_dir}")
     jobs = []
     for run in demo_runs.values():
         jobs += [("b", str(run.b)), ("s", str(run.s)), ("d", str(run.d)), ("c", str(run.c))]
@@ -110,12 +136,15 @@ def reference(demo_runs, auto_install_for_demos, tmp_path_factory):
     work = tmp_path_factory.mktemp("reference")
     (work / "dump.py").write_text(DUMPER)
     (work / "jobs.json").write_text(json.dumps(jobs))
-    env = dict(os.environ, PYTHONPATH=str(python_dir))
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(COMPAT_DIR), str(python_dir)]))
     proc = subprocess.run([str(REF_PYTHON), str(work / "dump.py"), str(work / "jobs.json"), str(work / "out.json")],
                           capture_output=True, text=True, env=env, timeout=300)
     if proc.returncode != 0:
-        pytest.fail(f"AUTO's parsers failed in the reference venv:\n{proc.stdout}{proc.stderr}")
-    return json.loads((work / "out.json").read_text())
+        _cannot_run(f"AUTO's parsers failed in {REF_PYTHON}:\n{proc.stdout}{proc.stderr}")
+    out = json.loads((work / "out.json").read_text())
+    print(f"\nreference: AUTO's parsers on Python {out['python']}, numpy {out['numpy']} ({REF_PYTHON}); "
+          f"numpy 1.23 behaviour given back: {', '.join(out['compat']) or 'none needed'}")
+    return out["files"]
 
 
 def _demo_constants_files(install) -> list[Path]:
