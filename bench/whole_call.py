@@ -147,7 +147,11 @@ def mark(name):
 import flexmech_auto.cli as cli
 mark("import flexmech_auto.cli")
 import flexmech_auto.pipeline as pipeline
-mark("import flexmech_auto.pipeline (numpy, the analysis)")
+try:                                  # the CLI may reach compute_curve through the Python API
+    import flexmech_auto.api as api
+except ImportError:
+    api = None
+mark("import flexmech_auto.pipeline and .api (numpy, the analysis)")
 real_curve = pipeline.compute_curve
 def compute_curve(*args, **kwargs):
     mark("argument parsing, AutoInstall.locate, warm-up thread start")
@@ -168,6 +172,8 @@ def compute_curve(*args, **kwargs):
     plotting.plot_resonance_curves = plot
     return result
 pipeline.compute_curve = compute_curve
+if api is not None and getattr(api, "compute_curve", None) is real_curve:
+    api.compute_curve = compute_curve
 marks_file = sys.argv[1]
 sys.argv = ["flexmech", *json.loads(sys.argv[2])]
 code = getattr(cli, "command", cli.main)()     # as the console script: command() where there is one
