@@ -1,0 +1,53 @@
+"""Paper Fig. 9: the instability zones of the four-bar with a flexible coupler in the
+(R1, V) plane (R3 = 0.7, R4 = 0.9, M = 2, mu1 = 0.01, as Fig. 8).
+
+    python examples/four_bar_boundaries.py [OUT]
+
+The same call as the slider-crank's map (examples/boundary_map.py), for the model
+`four_bar` over R1 = 0.01 .. 0.12: seed curves, AUTO's loci of their folds and flips,
+curves added where the loci's arrangement changes, zones followed along the loci.  The
+files go to OUT/map/, the figure to OUT/fig9.png.  OUT defaults to a new temporary
+directory.
+"""
+import argparse
+import tempfile
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+import flexmech_auto as fm  # noqa: E402
+
+
+def main(out: Path) -> None:
+    b = fm.boundaries("four_bar", R3=0.7, R4=0.9, M=2, mu1=0.01, R1=(0.01, 0.12), V_min=0.2, V_max=1.35,
+                      out=out / "map")
+    print(f"{len(b.curves)} curves (seeds at R1 = {', '.join(f'{r:g}' for r in b.seeds)}; added at "
+          f"{', '.join(f'{r:.4g}' for r in b.fills)}), {len(b.points)} folds and flips, {len(b.loci)} loci:")
+    for locus in b.loci:
+        print(f"  locus {locus.number} ({locus.type}) from {locus.seed.label} of R1 = {locus.seed.R1:g}: "
+              f"R1 {locus.R1.min():.4f} .. {locus.R1.max():.4f}, V {locus.V.min():.4f} .. {locus.V.max():.4f}")
+    # a zone is followed along the loci at its two ends; one whose end is on no locus
+    # keeps a thin strip at its own curve's crank length
+    span = 0.05 * (0.12 - 0.01)
+    for kind in sorted({band.kind for band in b.bands}):
+        bands = [band for band in b.bands if band.kind == kind]
+        wide = sum(band.R1.max() - band.R1.min() > span for band in bands)
+        print(f"{len(bands)} {kind} zones, {wide} of them followed over more than 5 % of the R1 range")
+    fig, ax = plt.subplots(figsize=(7.5, 5.5))
+    b.plot(ax=ax, label_R1=0.08)
+    ax.set_title("Four-bar instability zones, R3 = 0.7, R4 = 0.9, M = 2 (paper Fig. 9)")
+    fig.savefig(out / "fig9.png", dpi=100, bbox_inches="tight")
+    for name in ("map/loci.csv", "map/sweep_events.csv", "fig9.png"):
+        print(f"wrote {out / name}")
+
+
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("out", nargs="?", help="output directory (default: a new temporary one)")
+    args = parser.parse_args()
+    out = Path(args.out) if args.out else Path(tempfile.mkdtemp(prefix="flexmech-four-bar-map-"))
+    out.mkdir(parents=True, exist_ok=True)
+    main(out)
