@@ -27,6 +27,7 @@ ALLOWED = {
     "relocation": {"codegen", "runner", "fortfiles", "analysis", "atomic"},
     "pipeline": {"mechanisms", "eom", "codegen", "runner", "fortfiles", "analysis", "physical", "reference",
                  "atomic", "relocation", "parameters"},
+    "cascade": {"analysis", "atomic", "codegen", "pipeline", "relocation", "runner"},
     "api": {"codegen", "runner", "analysis", "pipeline", "plotting", "physical"},
     "cli": {"autobuild", "mechanisms", "eom", "codegen", "runner", "fortfiles", "analysis", "physical",
             "plotting", "pipeline", "reference", "__init__", "atomic", "relocation", "api"},

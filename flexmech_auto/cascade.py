@@ -1,0 +1,301 @@
+"""Period-doubling cascades: the period-1 curve, the branches born at its flips, theirs,
+down to period 2^levels (paper section 4.1.2: "a period doubling cascade near 780 rpm").
+
+Work in progress (issue 11), not yet part of the command or the API: on the paper's
+M = 9.2, R1 = 0.087 case it finds branches of period 2 and 4 that fold and return to
+their parents, but some of their period-4 stretches show a fold and a flip located at
+one and the same speed (V = 0.3395, 0.4123, 0.4176), after long chains of re-runs; that
+is not understood yet, and no result of this module is checked against an independent
+computation (monodromy matrices over 2^k turns, time integration) so far.
+
+At every confirmed period doubling (PD) of a branch of period p crank turns, AUTO
+switches to the period-doubled branch (ISW = -1 at the PD label, IPS = 2; AUTO doubles
+PERIOD) and continues it both ways.  Each branch goes through the same bookkeeping as a
+period-1 curve (`relocation.settle_run`: every stability change counted from the Floquet
+multipliers of the whole period-2p orbit, located by AUTO, confirmed by the
+multipliers).  A doubled branch whose flips both lie on its parent (a "bubble") returns
+to the parent at its other flip; it is cut there, since AUTO would go on around the same
+orbits shifted by p turns.  Each orbit is computed once: a PD that lies on a branch
+already found (from its other end) starts nothing new, and the second way from a PD,
+which is the first way's orbits shifted by p turns, is kept only where it is not.
+
+For each sequence of successive flips V_1 (period 1 -> 2), V_2 (2 -> 4), ..., the
+Feigenbaum ratios delta_k = (V_k - V_{k-1}) / (V_{k+1} - V_k) and the accumulation speed
+V_inf = V_n + (V_n - V_{n-1}) / (delta - 1) (with the last measured delta, or Feigenbaum's
+4.669 when one ratio cannot be formed) estimate where the periodic orbits give way to
+chaos.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from .analysis.resonance import Event, ResonanceCurve, slice_run
+from .atomic import write_text_atomic
+from .codegen.catalog import catalog_entry
+from .codegen.constants import sweep_constants
+from .pipeline import (DEFAULT_AMP_MAX, _progress_default, _settle_sweep, _within_stops, compute_curve, load_curve,
+                       prepare_model, write_curve_outputs)
+from .relocation import Ledger, read_run, write_constants
+from .runner import AutoError, AutoInstall, run_auto
+
+FEIGENBAUM_DELTA = 4.669201609
+# Collocation intervals per crank turn of the orbit: a period-2^k orbit gets 2^k times
+# the period-1 curve's mesh (NTST 40), up to MAX_NTST.
+NTST_PER_TURN = 40
+MAX_NTST = 320
+# A branch point within this of a flip of its parent (V over the sweep's range, the
+# amplitude over amp_max) is that flip: the branch has come back to its parent there.
+RETURN_TOL = 2e-3
+# The first points of a branch are its parent's orbit doubled: the return is looked for after them.
+RETURN_SKIP = 3
+# Steps of one branch run (it may also end at the sweep's stops).
+BRANCH_NMX = 1500
+
+
+@dataclass(frozen=True)
+class Branch:
+    """One branch of the cascade: periodic orbits of `period` crank turns.
+
+    `number` 0 is the period-1 curve; `parent` the number of the branch whose flip
+    `origin` (an Event of the parent) it was switched from; `curve` its points, events
+    (confirmed, with counts) and AUTO's raw files; `out` its directory; `both_ways`
+    whether the second way from the flip found orbits the first had not."""
+
+    number: int
+    period: int
+    parent: int | None
+    origin: Event | None
+    curve: ResonanceCurve
+    out: Path
+    both_ways: bool = False
+
+
+@dataclass(frozen=True)
+class Sequence:
+    """Successive flips V_1 (period 1 -> 2), V_2 (2 -> 4), ... down one line of descent,
+    with the Feigenbaum ratios and the estimated accumulation speed."""
+
+    periods: tuple
+    V: tuple
+    deltas: tuple
+    V_accumulation: float
+    delta_used: float
+
+
+@dataclass(frozen=True)
+class Cascade:
+    branches: list[Branch]
+    sequences: list[Sequence]
+    links: list = field(default_factory=list)    # (branch, flip V): flips on a branch already found
+
+
+def _ntst(period: int) -> int:
+    return min(NTST_PER_TURN * period, MAX_NTST)
+
+
+def _returns(run: ResonanceCurve, flips: list[Event], V_scale: float, amp_scale: float, skip: int) -> int | None:
+    """The first point (after the first `skip`) where the branch meets a flip of its parent."""
+    for k in range(skip, len(run.V)):
+        for e in flips:
+            if abs(run.V[k] - e.V) / V_scale <= RETURN_TOL and abs(run.amplitude[k] - e.amplitude) / amp_scale <= RETURN_TOL:
+                return k
+    return None
+
+
+def _switch(model, params, parent: Branch, flip: Event, sign: int, tag: str, raw: Path, c_base, say, ledger,
+            workers, V_scale, amp_scale):
+    """One way from the flip: AUTO's switch to the doubled branch, cut where it returns
+    to its parent, then settled like a sweep.  Returns (run, run names) or None."""
+    restart = Path(parent.curve.raw[f"s.{flip.source}"])
+    c = c_base.with_(IRS=flip.label, ISW=-1, DS=sign * abs(c_base.DS))
+    r = run_auto(model.executable, write_constants(raw / f"c.in.{tag}", c), raw, tag, restart=restart)
+    ledger.add(r)
+    if r.stopped:
+        say(f"[{model.name}]   {tag}: {r.stopped}; the branch ends at the last good point")
+    run = _within_stops(read_run(model, params, r, tag), c)
+    # the first point is the parent's orbit at its flip, run twice: its multipliers are
+    # the parent's squared (its -1 now a second +1), and the change from it to the next
+    # orbit is the branch's birth, not an event of the branch
+    run = slice_run(run, 1, len(run.V))
+    if len(run.V) < 2:
+        return None
+    parent_flips = [e for e in parent.curve.events if e.type == "PD"]
+    back = _returns(run, parent_flips, V_scale, amp_scale, skip=RETURN_SKIP)
+    if back is not None:
+        say(f"[{model.name}]   {tag} returns to its parent at the flip near V = {run.V[back]:.6g}: cut there")
+        run = slice_run(run, 0, back + 1)
+    settled, names = _settle_sweep(model, params, run, r, c.with_(ISW=1), raw, say, ledger, None, 1, workers)
+    return settled, names
+
+
+def _merge_ways(first: ResonanceCurve, second: ResonanceCurve | None, V_scale, amp_scale):
+    """The branch from both ways: the second way joined (reversed, before the first) where
+    it is not the first's orbits again; whether it was kept."""
+    from .analysis.resonance import join_runs
+
+    if second is None or len(second.V) < 2:
+        return first, False
+    on_first = [first.passes_through(v, a, V_scale, amp_scale) for v, a in zip(second.V[1:], second.amplitude[1:])]
+    if all(on_first):
+        return first, False
+    return join_runs([(second, True), (first, False)]), True
+
+
+def compute_cascade(name: str, values: dict, V_min: float, V_max: float, out: str | os.PathLike, *,
+                    levels: int = 3, amp_max: float = DEFAULT_AMP_MAX, install: AutoInstall | None = None,
+                    progress: Callable[[str], None] | None = _progress_default, workers: int | None = None) -> Cascade:
+    """The period-1 curve of catalog model `name` and its period-doubled branches down to
+    period 2^levels, in `out` (``period1/``, ``branchN_periodP/``, ``events.json``,
+    ``cascade.json``).
+
+    Raises
+    ------
+    ValueError
+        For a parameter outside its range, or levels outside 1..5.
+    """
+    if isinstance(levels, bool) or not isinstance(levels, int) or not 1 <= levels <= 5:
+        raise ValueError(f"levels must be an integer from 1 to 5 (period 2 to 32), got {levels!r}")
+    say = progress or (lambda m: None)
+    wall = time.perf_counter()
+    out = Path(out)
+    install = install or AutoInstall.locate()
+    base = compute_curve(name, values, V_min, V_max, out / "period1", amp_max=amp_max, install=install,
+                         progress=progress, workers=workers)
+    base = load_curve(out / "period1")      # raw paths as written
+    model = prepare_model(name, install)
+    entry = catalog_entry(name)
+    params = model.parameters.validate(dict(values))
+    V_scale, amp_scale = V_max - V_min, amp_max
+    branches = [Branch(0, 1, None, None, base, out / "period1")]
+    queue = [(branches[0], e) for e in base.events if e.type == "PD"]
+    links, runs = [], 0
+    while queue:
+        parent, flip = queue.pop(0)
+        period = 2 * parent.period
+        if period > 2 ** levels:
+            continue
+        known = next((b for b in branches if b.period == period and b.curve.passes_through(
+            flip.V, flip.amplitude, V_scale, amp_scale)), None)
+        if known is not None:
+            say(f"[{name}] the flip at V = {flip.V:.6g} (period {parent.period}) lies on branch {known.number}: "
+                f"not continued again")
+            links.append((known.number, flip.V))
+            continue
+        number = len(branches)
+        where = out / f"branch{number}_period{period}"
+        raw = where / "raw"
+        raw.mkdir(parents=True, exist_ok=True)
+        say(f"[{name}] branch {number}: period {period}, from the flip at V = {flip.V:.6g} of branch {parent.number}")
+        c_base = sweep_constants(model.layout, entry.continuation, V_min, V_max, amp_max, irs=flip.label).with_(
+            NTST=_ntst(period), NMX=BRANCH_NMX)
+        ways, own = [], Ledger()       # each branch has its own budget of re-runs
+        for sign, way in ((+1, "fw"), (-1, "bw")):
+            try:
+                ways.append(_switch(model, params, parent, flip, sign, f"switch.{way}", raw, c_base, say, own,
+                                    workers, V_scale, amp_scale))
+            except AutoError as err:
+                say(f"[{name}]   branch {number} {way}: AUTO failed: {str(err).splitlines()[0]}")
+                ways.append(None)
+        first = ways[0][0] if ways[0] else None
+        second = ways[1][0] if ways[1] else None
+        if first is None and second is None:
+            say(f"[{name}]   branch {number}: AUTO could not switch at the flip")
+            continue
+        if first is None:
+            first, second = second, None
+        curve, both = _merge_ways(first, second, V_scale, amp_scale)
+        runs += own.runs
+        raw_files = {f"{kind}.{r}": raw / f"{kind}.{r}" for r in own.names for kind in "bsd"
+                     if (raw / f"{kind}.{r}").is_file()}
+        curve = replace(curve, raw=raw_files)
+        write_curve_outputs(curve, where, continuation=entry.continuation, amplitude=model.layout.amplitude_name,
+                            origin=entry.spec.origin,
+                            request={"period": period, "parent": parent.number, "flip_V": flip.V})
+        branch = Branch(number, period, parent.number, flip, curve, where, both)
+        branches.append(branch)
+        say(f"[{name}]   branch {number}: {len(curve.V)} points, " + ", ".join(
+            f"{e.type} at V = {e.V:.6g}" for e in curve.events) + ("" if curve.events else "no events"))
+        queue += [(branch, e) for e in curve.events if e.type == "PD"]
+    sequences = feigenbaum_sequences(branches)
+    write_cascade_outputs(branches, sequences, links, out, cost={"seconds": time.perf_counter() - wall,
+                                                                 "auto_runs": runs})
+    say(f"[{name}] {len(branches)} branches (periods {sorted({b.period for b in branches})}), "
+        f"{len(sequences)} sequences of flips; {runs} AUTO runs for the branches, the call "
+        f"{time.perf_counter() - wall:.1f} s")
+    return Cascade(branches, sequences, links)
+
+
+def feigenbaum_sequences(branches: list[Branch]) -> list[Sequence]:
+    """Every line of descent of two or more successive flips, from a period-1 flip down,
+    with its ratios and accumulation estimate."""
+    children = {}
+    for b in branches:
+        if b.parent is not None:
+            children.setdefault(b.parent, []).append(b)
+
+    def successor(child: Branch) -> Event | None:
+        """The child's first flip along it from its origin: the next of the cascade."""
+        flips = [e for e in child.curve.events if e.type == "PD"]
+        if not flips:
+            return None
+        V, amp = child.curve.V, child.curve.amplitude
+        scale_V, scale_a = max(float(np.ptp(V)), 1e-12), max(float(np.ptp(amp)), 1e-12)
+        start = int(np.argmin(np.hypot((V - child.origin.V) / scale_V, (amp - child.origin.amplitude) / scale_a)))
+        steps = np.r_[0.0, np.cumsum(np.hypot(np.diff(V) / scale_V, np.diff(amp) / scale_a))]
+        return min(flips, key=lambda e: abs(steps[e.index] - steps[start]))
+
+    def paths(branch: Branch, flip: Event, trail):
+        trail = trail + [(branch.period, flip.V)]
+        spawned = [c for c in children.get(branch.number, []) if c.origin is flip]
+        nexts = [(child, successor(child)) for child in spawned]
+        nexts = [(c, e) for c, e in nexts if e is not None]
+        if not nexts:
+            yield trail
+        for child, e in nexts:
+            yield from paths(child, e, trail)
+
+    out = []
+    root = branches[0]
+    for flip in (e for e in root.curve.events if e.type == "PD"):
+        for trail in paths(root, flip, []):
+            if len(trail) < 2:
+                continue
+            V = [v for _, v in trail]
+            deltas = tuple((V[k] - V[k - 1]) / (V[k + 1] - V[k]) for k in range(1, len(V) - 1)
+                           if V[k + 1] != V[k])
+            delta = deltas[-1] if deltas else FEIGENBAUM_DELTA
+            V_inf = V[-1] + (V[-1] - V[-2]) / (delta - 1) if delta != 1 else float("nan")
+            out.append(Sequence(tuple(p for p, _ in trail), tuple(V), deltas, float(V_inf), float(delta)))
+    return out
+
+
+def write_cascade_outputs(branches: list[Branch], sequences: list[Sequence], links: list, out: Path,
+                          cost: dict | None = None) -> None:
+    """``events.json`` (every event of every branch, with `period` and the parent flip)
+    and ``cascade.json`` (the branches, the sequences of flips, their Feigenbaum ratios
+    and accumulation speeds), atomically."""
+    events = []
+    for b in branches:
+        for e in b.curve.events:
+            events.append({**e.to_dict(), "period": b.period, "branch": b.number,
+                           "parent": None if b.parent is None else {"branch": b.parent, "V": b.origin.V,
+                                                                    "amplitude": b.origin.amplitude}})
+    doc = {"events": events, "branches": [
+        {"branch": b.number, "period": b.period, "parent": b.parent,
+         "from_flip_V": None if b.origin is None else b.origin.V, "points": int(len(b.curve.V)),
+         "V_range": [float(np.min(b.curve.V)), float(np.max(b.curve.V))], "dir": os.path.relpath(b.out, out),
+         "second_way_kept": b.both_ways} for b in branches],
+        "links": [{"branch": n, "flip_V": v} for n, v in links],
+        "sequences": [{"periods": list(s.periods), "V": list(s.V), "feigenbaum_ratios": list(s.deltas),
+                       "delta_used": s.delta_used, "V_accumulation": s.V_accumulation} for s in sequences],
+        "feigenbaum_delta": FEIGENBAUM_DELTA, "cost": cost or {}}
+    write_text_atomic(out / "events.json", json.dumps({"events": events}, indent=2) + "\n")
+    write_text_atomic(out / "cascade.json", json.dumps(doc, indent=2) + "\n")
