@@ -27,6 +27,8 @@ ALLOWED = {
     "relocation": {"codegen", "runner", "fortfiles", "analysis", "atomic"},
     "pipeline": {"mechanisms", "eom", "codegen", "runner", "fortfiles", "analysis", "physical", "reference",
                  "atomic", "relocation", "parameters"},
+    "simulation": {"analysis", "atomic", "codegen", "fortfiles", "native", "pipeline", "runner", "parameters"},
+    "plotting_time": {"analysis", "plotting", "simulation", "fortfiles"},
     "cascade": {"analysis", "atomic", "codegen", "pipeline", "relocation", "runner"},
     "api": {"codegen", "runner", "analysis", "pipeline", "plotting", "physical"},
     "cli": {"autobuild", "mechanisms", "eom", "codegen", "runner", "fortfiles", "analysis", "physical",
