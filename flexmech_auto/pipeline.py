@@ -560,6 +560,20 @@ def _sweep_worker(args) -> tuple[str, str]:
         return "failed", f"{type(err).__name__}: {err}"
 
 
+def _pool_context():
+    """The sweep's worker processes start from a fork server that has imported this
+    module once: a plain fork of this process (which runs threads: the seed homotopies,
+    the re-runs, matplotlib's warm-up) may deadlock, and Python 3.12+ warns of it; a
+    spawned worker would import numpy and the package anew for every pool."""
+    import multiprocessing
+
+    if "forkserver" not in multiprocessing.get_all_start_methods():
+        return multiprocessing.get_context("spawn")
+    context = multiprocessing.get_context("forkserver")
+    context.set_forkserver_preload(["flexmech_auto.pipeline"])
+    return context
+
+
 def run_sweep(
     name: str,
     values: dict,
@@ -578,7 +592,10 @@ def run_sweep(
     """Resonance curves at every crank length of `R1_values`, each in ``out/R1_<value>/``.
 
     Cases run in parallel (a local process pool of `workers`, default the number of
-    cores; or a dask.distributed scheduler at address `scheduler`).  A finished case
+    cores; or a dask.distributed scheduler at address `scheduler`).  The pool's workers
+    start from a fork server (`_pool_context`), which imports a script's main module in
+    each worker: a script that calls this must keep its work under
+    ``if __name__ == "__main__":``, as with any multiprocessing outside plain fork.  A finished case
     (its events.json, written last, records the same request) is resumed, not rerun; a
     failed case is reported with its parameters and AUTO's message, the others go on.
     """
@@ -639,7 +656,7 @@ def run_sweep(
     elif todo:
         from concurrent.futures import ProcessPoolExecutor, as_completed
 
-        with ProcessPoolExecutor(max_workers=workers) as pool:
+        with ProcessPoolExecutor(max_workers=workers, mp_context=_pool_context()) as pool:
             futures = {pool.submit(_sweep_worker, args): r for r, args in todo}
             for future in as_completed(futures):
                 report(futures[future], *future.result())
