@@ -31,8 +31,6 @@ ALLOWED = {
     "plotting_time": {"analysis", "plotting", "simulation", "fortfiles"},
     "cascade": {"analysis", "atomic", "codegen", "pipeline", "relocation", "runner"},
     "api": {"codegen", "runner", "analysis", "pipeline", "plotting", "physical"},
-    "simulation": {"analysis", "atomic", "fortfiles", "native", "pipeline", "runner"},
-    "plotting_time": {"plotting"},
     "cli": {"autobuild", "mechanisms", "eom", "codegen", "runner", "fortfiles", "analysis", "physical",
             "plotting", "pipeline", "reference", "__init__", "atomic", "relocation", "api", "simulation",
             "plotting_time"},
