@@ -124,7 +124,10 @@ def family(auto_install, tmp_path_factory):
     root = str(auto_install.root)
     start = time.perf_counter()
     curves, sides, seconds, errors = {}, {}, {c.name: {} for c in CASES}, {c.name: [] for c in CASES}
-    with ProcessPoolExecutor(max_workers=WORKERS, mp_context=get_context("fork")) as pool:
+    # forkserver, not fork: this process may have threads (numpy's BLAS, earlier tests'),
+    # and a fork of a threaded process may deadlock (Python >= 3.12 warns of it); the jobs
+    # are module-level functions of floquet_sides, importable in a fresh worker
+    with ProcessPoolExecutor(max_workers=WORKERS, mp_context=get_context("forkserver")) as pool:
         jobs = {}
         for which, overrides in (("fine", FINE), ("base", None)):
             for c in CASES:
