@@ -285,7 +285,8 @@ def boundaries(model: str, *, R1: tuple[float, float] = (0.01, 0.25), V_min: flo
         if tmp is not None:
             tmp.cleanup()
     zones = [z for c in result.curves for z in unstable_zones(c)]
-    bands = follow_zones(zones, result.loci, (lo, hi), (V_min, V_max))
+    bands = follow_zones(zones, result.loci, (lo, hi), (V_min, V_max),
+                         [float(c.parameters["R1"]) for c in result.curves])
     curves = [Curve(c if tmp is None else replace(c, raw={})) for c in result.curves]
     return BoundaryMap(list(result.loci), list(result.points), bands, curves, tuple(result.seeds),
                        tuple(result.fills), list(result.missed), None if tmp is not None else where, result)

@@ -140,7 +140,7 @@ def _boundary_bands(result, R1_range, V_range):
     from .analysis.zones import follow_zones
 
     zones = [z for c in result.curves for z in unstable_zones(c)]
-    return follow_zones(zones, result.loci, R1_range, V_range)
+    return follow_zones(zones, result.loci, R1_range, V_range, [float(c.parameters["R1"]) for c in result.curves])
 
 
 def _cmd_boundaries(args: argparse.Namespace) -> int:

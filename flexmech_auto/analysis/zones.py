@@ -13,7 +13,8 @@ band of the plane bounded by them, for as long as
 
 An end at the sweep's V_min or V_max (the curve leaves the range while unstable) is
 followed as that constant speed.  An end that is neither an event on a locus nor the
-range's edge cannot be followed; such a zone keeps a thin strip at its own crank length.
+range's edge cannot be followed (the curve's piece ends at the amplitude stop there);
+such a zone keeps a strip at its own crank length, halfway to the neighbouring curves.
 
 Pure data: nothing here runs AUTO.
 """
@@ -36,7 +37,8 @@ EDGE_TOL = 1e-6
 END_TOL = 2e-3
 # A locus ending this close (a fraction of the R1 range) to the range's end reaches it.
 RANGE_END_TOL = 1e-4
-# Half-height of the strip of a zone that cannot be followed, as a fraction of the R1 range.
+# Half-height of the strip of a zone that cannot be followed and has no neighbouring
+# curve, as a fraction of the R1 range.
 STRIP = 0.005
 
 
@@ -173,17 +175,32 @@ def _follow(zone: Zone, low: _Edge, high: _Edge, loci: list[Locus], R1_range: tu
     return np.unique(kept)
 
 
+def _strip(zone: Zone, curve_R1: list[float], R1_range: tuple[float, float]) -> np.ndarray:
+    """The crank lengths of a zone that cannot be followed: its own, widened halfway to
+    the neighbouring curves (so that such zones of a sweep tile as its curves do), or
+    by STRIP of the range where it has no neighbour."""
+    others = sorted(r for r in set(curve_R1) if r != zone.R1)
+    below = [zone.R1 - r for r in others if r < zone.R1]
+    above = [r - zone.R1 for r in others if r > zone.R1]
+    default = STRIP * (R1_range[1] - R1_range[0])
+    down = 0.5 * min(below) if below else (0.5 * min(above) if above else default)
+    up = 0.5 * min(above) if above else down
+    return np.array([max(zone.R1 - down, R1_range[0]), min(zone.R1 + up, R1_range[1])])
+
+
 def follow_zones(zones: list[Zone], loci: list[Locus], R1_range: tuple[float, float],
-                 V_range: tuple[float, float]) -> list[Band]:
+                 V_range: tuple[float, float], curve_R1: list[float] | None = None) -> list[Band]:
     """The bands of the zones of several curves, each band once (zones of two curves that
-    follow the same edges with the same crossings inside give one band)."""
+    follow the same edges with the same crossings inside give one band).  A zone that
+    cannot be followed is drawn at its own crank length, widened halfway to the nearest
+    of `curve_R1` (the crank lengths of every curve of the map; default: the zones')."""
     bands, seen = [], set()
-    strip = STRIP * (R1_range[1] - R1_range[0])
+    curve_R1 = list(curve_R1) if curve_R1 is not None else [z.R1 for z in zones]
     for zone in zones:
         low = _edge(zone.low, zone.V_low, loci, V_range)
         high = _edge(zone.high, zone.V_high, loci, V_range)
         if low is None or high is None or low.key == high.key and low.locus is None:
-            r = np.array([zone.R1 - strip, zone.R1 + strip])
+            r = _strip(zone, curve_R1, R1_range)
             bands.append(Band(zone.kind, r, np.full(2, zone.V_low), np.full(2, zone.V_high), (None, None), zone))
             continue
         key = (low.key, high.key, _inside(loci, zone.R1, low, high))
@@ -192,7 +209,7 @@ def follow_zones(zones: list[Zone], loci: list[Locus], R1_range: tuple[float, fl
         seen.add(key)
         r = _follow(zone, low, high, loci, R1_range)
         if len(r) < 2:
-            r = np.array([zone.R1 - strip, zone.R1 + strip])
+            r = _strip(zone, curve_R1, R1_range)
             bands.append(Band(zone.kind, r, np.full(2, zone.V_low), np.full(2, zone.V_high), (low.key, high.key), zone))
             continue
         bands.append(Band(zone.kind, r, low.at(r), high.at(r), (low.key, high.key), zone))
