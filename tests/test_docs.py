@@ -66,7 +66,9 @@ def test_docs_build_as_html_with_warnings_as_errors(auto_install, tmp_path):
     proc = subprocess.run([sys.executable, "-m", "sphinx", "-W", "--keep-going", "-b", "html", str(DOCS),
                            str(tmp_path / "html")], cwd=ROOT, capture_output=True, text=True, timeout=1800,
                           env={**os.environ, "AUTO_DIR": str(auto_install.root), "MPLBACKEND": "Agg"})
-    assert proc.returncode == 0, f"sphinx exited with {proc.returncode}:\n{proc.stderr[-12000:]}\n{proc.stdout[-4000:]}"
+    # Sphinx writes its progress to stdout, its warnings and errors to stderr: those last
+    assert proc.returncode == 0, (f"sphinx exited with {proc.returncode}\n--- its output (end) ---\n"
+                                  f"{proc.stdout[-2000:]}\n--- its warnings and errors ---\n{proc.stderr[-12000:]}")
     for page in ("index", "getting-started", "tutorial", "method", "auto-files", "cli", "api/index", "api/api"):
         assert (tmp_path / "html" / f"{page}.html").is_file(), page
     html = (tmp_path / "html" / "tutorial.html").read_text()
