@@ -29,13 +29,8 @@ def main(out: Path) -> None:
     for locus in b.loci:
         print(f"  locus {locus.number} ({locus.type}) from {locus.seed.label} of R1 = {locus.seed.R1:g}: "
               f"R1 {locus.R1.min():.4f} .. {locus.R1.max():.4f}, V {locus.V.min():.4f} .. {locus.V.max():.4f}")
-    # a zone is followed along the loci at its two ends; one whose end is on no locus
-    # keeps a thin strip at its own curve's crank length
-    span = 0.05 * (0.12 - 0.01)
-    for kind in sorted({band.kind for band in b.bands}):
-        bands = [band for band in b.bands if band.kind == kind]
-        wide = sum(band.R1.max() - band.R1.min() > span for band in bands)
-        print(f"{len(bands)} {kind} zones, {wide} of them followed over more than 5 % of the R1 range")
+    kinds = sorted({band.kind for band in b.bands})
+    print(f"{len(b.bands)} zones: " + ", ".join(f"{sum(band.kind == k for band in b.bands)} {k}" for k in kinds))
     fig, ax = plt.subplots(figsize=(7.5, 5.5))
     b.plot(ax=ax, label_R1=0.08)
     ax.set_title("Four-bar instability zones, R3 = 0.7, R4 = 0.9, M = 2 (paper Fig. 9)")
