@@ -1,5 +1,7 @@
 """flexmech-auto: stability of high-speed flexible mechanisms with AUTO-07p.
 
+For example::
+
     import flexmech_auto as fm
     c = fm.curve("slider_crank", R1=0.04, M=2, mu1=0.085, V_min=0.1, V_max=1.35, out="c")
     c.events, c.plot(), fm.load_curve("c")
@@ -14,11 +16,11 @@ C user file for AUTO with the partitioned FUNC of section 3 -> periodic-orbit co
 __version__ = "0.1.0"
 
 from .fortfiles import (ParseError, read_constants, read_fort7, read_fort8, read_fort9,  # noqa: E402
-                        write_constants)
+                        solution_by_label, write_constants)
 from .runner import AutoInstall, RunResult, build_executable, run_auto  # noqa: E402
 from .physical import SliderCrankRig, paper_experiment_rig  # noqa: E402
 from .api import BoundaryMap, Curve, boundaries, curve, load_curve  # noqa: E402
 
 __all__ = ["AutoInstall", "BoundaryMap", "Curve", "ParseError", "RunResult", "SliderCrankRig", "boundaries",
            "build_executable", "curve", "load_curve", "paper_experiment_rig", "read_constants", "read_fort7",
-           "read_fort8", "read_fort9", "run_auto", "write_constants", "__version__"]
+           "read_fort8", "read_fort9", "run_auto", "solution_by_label", "write_constants", "__version__"]

@@ -32,7 +32,7 @@ import numpy as np
 from .analysis.boundaries import BoundaryPoint, Locus, unstable_zones
 from .analysis.resonance import Event, RejectedLabel, ResonanceCurve, Unresolved
 from .analysis.zones import Band, follow_zones
-from .codegen.catalog import model_name
+from .codegen.catalog import catalog_entry, model_name
 from .pipeline import (DEFAULT_AMP_MAX, DEFAULT_BOUNDARY_SEEDS, Boundaries, compute_boundaries, compute_curve,
                        crank_length_grid, seed_crank_lengths)
 from .pipeline import load_curve as _load_curve
@@ -60,7 +60,7 @@ class Curve:
     Attributes
     ----------
     data : ResonanceCurve
-        The curve itself: arrays `V`, `amplitude` (max |gamma| over the orbit, the
+        The curve itself: arrays `V`, `amplitude` (``max |gamma|`` over the orbit, the
         rod's mid-span deflection / L), `stable`, `piece`, the Floquet multipliers, and
         AUTO's raw files (`raw`, empty when computed with ``out=None``).
     out : Path or None
@@ -78,7 +78,11 @@ class Curve:
     @property
     def parameters(self) -> dict:
         """Parameter values of the curve by name (V excepted: it is swept)."""
-        return dict(self.data.parameters)
+        try:
+            swept = catalog_entry(self.data.model).continuation
+        except ValueError:      # a model of no catalog: the crank speed is V
+            swept = "V"
+        return {k: v for k, v in self.data.parameters.items() if k != swept}
 
     @property
     def events(self) -> list[Event]:
@@ -117,7 +121,7 @@ class Curve:
             import matplotlib.pyplot as plt
 
             _, ax = plt.subplots(figsize=(7.5, 5.0))
-        label = label or ", ".join(f"{k} = {v:g}" for k, v in self.parameters.items() if k == "R1")
+        label = label or ", ".join(f"{k} = {v:g}" for k, v in self.parameters.items())
         # one colour of matplotlib's cycle per curve drawn on these axes
         drawn = getattr(ax, "_flexmech_curves", 0)
         ax._flexmech_curves = drawn + 1
@@ -158,7 +162,7 @@ class BoundaryMap:
     fills: tuple
     missed: list[BoundaryPoint]
     out: Path | None = None
-    result: Boundaries | None = None
+    result: Boundaries | None = None     # the pipeline's own record (cases, raw files)
 
     def plot(self, ax=None, label_R1: float | None = None):
         """The zones shaded between their loci, the loci and the curves' events (paper
@@ -194,7 +198,7 @@ def curve(model: str, *, V_min: float = 0.1, V_max: float = 1.35, amp_max: float
     V_min, V_max : float
         The crank-speed range (non-dimensional, eq. 34).
     amp_max : float
-        The sweep stops where max |gamma| passes it; the curve then falls into pieces,
+        The sweep stops where ``max |gamma|`` passes it; the curve then falls into pieces,
         which seed homotopies at further speeds find.
     out : path or None
         Directory of the results and of AUTO's raw files; None: a temporary one, of
@@ -203,6 +207,11 @@ def curve(model: str, *, V_min: float = 0.1, V_max: float = 1.35, amp_max: float
         Bending modes on the flexible link (default: the model's own, 1 for the paper's).
     progress : bool or callable
         True: progress lines on stderr; a callable receives them.
+    auto_dir : path, optional
+        An AUTO-07p build to use (default: ``$AUTO_DIR``, a checkout's ``make auto``
+        build, ``flexmech build-auto``'s, Debian's).
+    workers : int, optional
+        AUTO re-runs in parallel (default: one per core).
     **parameters : float
         The model's parameters by name (R1, M, mu1, F, ...); the rest take defaults.
 
@@ -252,10 +261,16 @@ def boundaries(model: str, *, R1: tuple[float, float] = (0.01, 0.25), V_min: flo
     workers, scheduler
         Curves in parallel: a local pool of `workers` processes (default: the cores),
         or a dask.distributed scheduler address.
+    V_min, V_max, amp_max, out, modes, progress, auto_dir
+        As in `curve`.
     **parameters : float
         The model's fixed parameters (M, mu1, ...); R1 is the range, V the sweep.
 
-    Other parameters are those of `curve`.
+    Notes
+    -----
+    The curves run in worker processes started from a fork server, which imports a
+    script's main module in each worker: a script that calls this keeps its work under
+    ``if __name__ == "__main__":``.
     """
     try:
         lo, hi = (float(x) for x in R1)
@@ -287,6 +302,8 @@ def boundaries(model: str, *, R1: tuple[float, float] = (0.01, 0.25), V_min: flo
     zones = [z for c in result.curves for z in unstable_zones(c)]
     bands = follow_zones(zones, result.loci, (lo, hi), (V_min, V_max),
                          [float(c.parameters["R1"]) for c in result.curves])
-    curves = [Curve(c if tmp is None else replace(c, raw={})) for c in result.curves]
+    dirs = {float(case.R1): case.out for case in result.cases}
+    curves = [Curve(c, dirs.get(float(c.parameters["R1"]))) if tmp is None else Curve(replace(c, raw={}))
+              for c in result.curves]
     return BoundaryMap(list(result.loci), list(result.points), bands, curves, tuple(result.seeds),
                        tuple(result.fills), list(result.missed), None if tmp is not None else where, result)

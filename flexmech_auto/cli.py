@@ -1,10 +1,19 @@
-"""The `flexmech` command: argparse glue over the pipeline.  No logic of its own.
+"""The `flexmech` command: a thin layer over the Python API (`flexmech_auto.api`).
 
-    flexmech info                              the AUTO install in use
-    flexmech build-auto                        build AUTO-07p from public source for this user
-    flexmech generate slider_crank | --all     write auto_models/NAME/
-    flexmech curve slider_crank --set R1=0.04 --set M=2 --V-min 0.1 --V-max 1.35 --out DIR
-    flexmech slider-crank-study --out results/slider_crank     (paper Fig. 4, section 4.1.1)
+Where do high-speed flexible mechanisms lose stability?  Resonance curves of the
+periodic orbits of crank-driven mechanisms with a flexible link, with every fold (jump)
+and flip (period doubling) located by AUTO-07p, and the stability boundaries they make
+in the crank length - crank speed plane (Beale & Lee 1996).
+
+    flexmech curve slider_crank --set R1=0.04 --set M=2 --set mu1=0.085 --out my_curve
+    flexmech boundaries slider_crank --set M=2 --set mu1=0.085 --R1 0.01:0.25 --out my_map
+    flexmech simulate slider_crank --set M=9.2 --set R1=0.087 --V 0.30:0.40:0.0005 --out sim
+    flexmech build-auto          (AUTO-07p from public source, for an installed package)
+    flexmech info                (the AUTO install in use)
+
+Parameters are non-dimensional (paper eq. 34): R1 = crank / rod length, V = crank
+speed / the rod's first bending frequency, M = slider (or follower) mass / rod mass,
+mu1 the modal damping (eq. 35), F the gas force.
 """
 from __future__ import annotations
 
@@ -280,11 +289,12 @@ def _cmd_slider_crank_study(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="flexmech", description=__doc__,
+    parser = argparse.ArgumentParser(prog="flexmech", description=__doc__.split("\n", 1)[1],
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--version", action="version", version=f"flexmech-auto {__version__}")
     parser.add_argument("--auto-dir", default=None,
-                        help="an AUTO-07p build to use (default: $AUTO_DIR, then make auto's build)")
+                        help="an AUTO-07p build to use (default: $AUTO_DIR, then a checkout's `make auto` build, "
+                             "then `flexmech build-auto`'s in the user's data directory, then Debian's)")
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("info", help="show the AUTO install in use")
@@ -303,19 +313,21 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--root", default="auto_models", help="where model directories go (default auto_models)")
     p.set_defaults(func=_cmd_generate)
 
-    p = sub.add_parser("curve", help="one resonance curve: curve.csv, events.json, curve.png, AUTO's files")
+    p = sub.add_parser("curve", help="one resonance curve: curve.csv, multipliers.csv, events.json, curve.png, "
+                                     "AUTO's files")
     p.add_argument("model")
     p.add_argument("--set", action="append", metavar="NAME=VALUE", help="a model parameter (repeatable)")
-    p.add_argument("--V-min", dest="V_min", type=float, default=0.1)
-    p.add_argument("--V-max", dest="V_max", type=float, default=1.35)
+    p.add_argument("--V-min", dest="V_min", type=float, default=0.1, help="lowest crank speed V (default 0.1)")
+    p.add_argument("--V-max", dest="V_max", type=float, default=1.35, help="highest crank speed V (default 1.35)")
     p.add_argument("--amp-max", dest="amp_max", type=float, default=0.5,
                    help="stop where max|gamma| passes this (default 0.5)")
     p.add_argument("--modes", type=int, default=None, metavar="N",
                    help="bending modes on the flexible link (default: the model's own; the paper's is 1)")
-    p.add_argument("--out", required=True)
+    p.add_argument("--out", required=True, help="the curve's directory (created)")
     p.set_defaults(func=_cmd_curve)
 
-    p = sub.add_parser("boundaries", help="R1-V stability boundaries: a sweep and AUTO loci (paper Fig. 5)")
+    p = sub.add_parser("boundaries", help="R1-V stability boundaries (paper Fig. 5): AUTO's loci from a few seed "
+                                          "curves, the zones between them; loci.csv, sweep_events.csv, boundaries.png")
     p.add_argument("model")
     p.add_argument("--set", action="append", metavar="NAME=VALUE", help="a model parameter (repeatable)")
     p.add_argument("--R1", default="0.01:0.25", help="the crank-length range a:b of the map (default 0.01:0.25)")
@@ -325,15 +337,16 @@ def build_parser() -> argparse.ArgumentParser:
                    help="the seed curves' crank lengths instead of --seeds")
     p.add_argument("--sweep", type=float, default=None, metavar="STEP",
                    help="also a curve every STEP over the range, to cross-check the loci (e.g. 0.01)")
-    p.add_argument("--V-min", dest="V_min", type=float, default=0.2)
-    p.add_argument("--V-max", dest="V_max", type=float, default=1.4)
-    p.add_argument("--amp-max", dest="amp_max", type=float, default=0.5)
-    p.add_argument("--workers", type=int, default=None, help="parallel AUTO runs (default: the number of cores)")
+    p.add_argument("--V-min", dest="V_min", type=float, default=0.2, help="lowest crank speed V (default 0.2)")
+    p.add_argument("--V-max", dest="V_max", type=float, default=1.4, help="highest crank speed V (default 1.4)")
+    p.add_argument("--amp-max", dest="amp_max", type=float, default=0.5,
+                   help="curves stop where max|gamma| passes this (default 0.5)")
+    p.add_argument("--workers", type=int, default=None, help="curves in parallel (default: the number of cores)")
     p.add_argument("--scheduler", default=None, help="a dask.distributed scheduler address (optional extra 'dask')")
     p.add_argument("--label-R1", dest="label_R1", type=float, default=0.15, help="label the events of this curve")
     p.add_argument("--modes", type=int, default=None, metavar="N",
                    help="bending modes on the flexible link (default: the model's own; the paper's is 1)")
-    p.add_argument("--out", required=True)
+    p.add_argument("--out", required=True, help="the map's directory (created)")
     p.set_defaults(func=_cmd_boundaries)
 
     p = sub.add_parser("experiment", help="the M = 9.2 apparatus of sec. 4.1.2 in rpm and inches (paper Fig. 6)")

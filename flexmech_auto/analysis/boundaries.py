@@ -6,6 +6,7 @@ Two ways, which must agree:
     curve ("trekking the backbone curve from low to high speed": J1-J2-P3-P4-J5-J6-P7 at
     R1 = 0.15);
   * loci: AUTO's two-parameter continuation (ISW=2) of each fold and period doubling.
+
 Pure data: the pipeline runs AUTO; this module labels, checks and tabulates.
 """
 

@@ -29,7 +29,7 @@ class EventComparison:
         return abs(self.computed_V - self.paper.V) / abs(self.paper.V)
 
     def rounds_to_paper(self, margin: float = 0.0) -> bool:
-        """Whether the computed speed rounds to the printed one: |error| <= half a unit in
+        """Whether the computed speed rounds to the printed one: ``|error| <=`` half a unit in
         the paper's last printed digit (+ `margin`, the computation's own uncertainty)."""
         return self.error is not None and abs(self.error) <= self.paper.rounding_tol + margin
 

@@ -38,13 +38,13 @@ class Event:
     V : float
         Non-dimensional crank speed (eq. 34) where AUTO located it.
     amplitude : float
-        max |gamma| of the orbit there.
+        ``max |gamma|`` of the orbit there.
     multipliers : ndarray of complex
         AUTO's Floquet multipliers of that orbit (fort.9).
     index : int
         Position along the curve (index into the curve's point arrays) of the point.
     source : str
-        The run that located it (``sweep``, or ``sweep.refine3.2`` for a re-location).
+        The run that located it (``sweep``, or ``sweep.r1``, ``sweep.r1.2`` for the re-runs that located it).
     piece : int
         Which piece of the curve it belongs to (0 when the curve is one piece).
     label : int
@@ -172,12 +172,12 @@ class ResonanceCurve:
     Attributes
     ----------
     V, amplitude : ndarray of float
-        Non-dimensional crank speed and max |gamma| over the orbit.
+        Non-dimensional crank speed and ``max |gamma|`` over the orbit.
     stable : ndarray of bool
         No non-trivial multiplier outside the unit circle (`counts`); AUTO's sign of PT
         (negative = stable) where it wrote no multipliers.
     branch, point : ndarray of int
-        AUTO's BR and |PT| of each point.
+        AUTO's BR and ``|PT|`` of each point.
     multipliers : list of ndarray
         Floquet multipliers of each point (fort.9), complex.
     events : list of Event

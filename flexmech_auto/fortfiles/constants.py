@@ -590,6 +590,8 @@ def format_constants(constants: Constants | Mapping, format: str | None = None) 
         The numeric format writes every value of its records, taking AUTO's defaults
         for those not set, and puts the other constants on keyword lines before it.
 
+    Notes
+    -----
     Floats are written with the shortest text that reads back to the same double, so
     reading the result gives the same values.
     """
