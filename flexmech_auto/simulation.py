@@ -26,10 +26,13 @@ previous one (so the jumps show their hysteresis):
 Beside the simulated points, `auto_orbits` gives the AUTO branches' own Poincare points:
 for every labelled orbit of a curve's (or a cascade's) s-files, the state where the
 oscillator's angle is 0 mod 2 pi, by AUTO's own piecewise polynomials (degree NCOL on
-each mesh interval).  AUTO's phase condition moves the orbit in time along a
-continuation: its first mesh point is at crank angle 0 only for the first orbit of a
-run started from STPNT (measured: up to a few radians off further along), so the point is
-located by the oscillator's angle, not taken as the first mesh point.
+each mesh interval).  AUTO's orbit starts at crank angle 0 only where STPNT put it
+((xs, yc) = (0, 1) at t = 0): its integral phase condition lets the orbit slide in time
+along a continuation, and a branch switch at a flip starts wherever the flip's orbit
+was.  Measured at t = 0: 4e-6 .. 0.018 rad along the M = 2, R1 = 0.04 curve, 0.19 rad on
+its period-2 branch, 0.04 .. 0.05 rad for M = 9.2, R1 = 0.087; the first mesh point
+would be off by that times |gamma'|, ~3e-3, against the 1e-6 asked for.  So the point
+is located by the oscillator's angle, not taken as the first mesh point.
 
 Plain data and files: no plotting here (`plotting_time` draws ``bifurcation.png``).
 """
