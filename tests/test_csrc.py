@@ -141,7 +141,9 @@ def test_library_sources_are_the_ones_models_link():
     from flexmech_auto.pipeline import CSRC_SOURCES
 
     assert sorted(p.name for p in LIB_SOURCES) == sorted(CSRC_SOURCES)
-    assert sorted(p.name for p in CSRC.glob("*.c")) == sorted(CSRC_SOURCES)
+    # csrc/fm_integrate.c (the time integration of flexmech_auto.simulation) goes only
+    # into the models' shared libraries, never into AUTO's executables
+    assert sorted(p.name for p in CSRC.glob("*.c")) == sorted(CSRC_SOURCES + ("fm_integrate.c",))
 
 
 def test_csrc_compiles_warning_free_as_pedantic_c99(cc, tmp_path):
@@ -151,6 +153,14 @@ def test_csrc_compiles_warning_free_as_pedantic_c99(cc, tmp_path):
                                str(tmp_path / (src.stem + ".o"))],
                               capture_output=True, text=True)
         assert proc.returncode == 0 and proc.stderr == "", f"{src.name}:\n{proc.stderr}"
+
+
+def test_turn_integrator_compiles_warning_free_as_pedantic_c99(cc, tmp_path, auto_install):
+    # csrc/fm_integrate.c calls the model's FUNC through auto_f2c.h's `user`
+    src = CSRC / "fm_integrate.c"
+    proc = subprocess.run([cc, *WARNING_FLAGS, f"-I{CSRC}", f"-I{auto_install.include_dir}", "-c", str(src), "-o",
+                           str(tmp_path / "fm_integrate.o")], capture_output=True, text=True)
+    assert proc.returncode == 0 and proc.stderr == "", proc.stderr
 
 
 def test_header_names_the_tolerances_this_file_mirrors():
