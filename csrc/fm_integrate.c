@@ -46,7 +46,12 @@ enum {
     FM_SIM_BAD_ARGUMENT = 4,
     FM_SIM_NO_MEMORY = 5
 };
-#define FM_SIM_MAX_STEPS 200000
+/* Steps (accepted or not) allowed in one turn.  A bounded motion takes 30-110 steps a
+ * turn at rtol 1e-10 and ~300 at 1e-13; one that runs into a configuration where the
+ * mechanism stops assembling takes ever smaller steps (68 000 in the turn that failed at
+ * M = 9.2, R1 = 0.087, V = 0.39, 0.5 s of CPU against 0.1 s for 300 bounded turns):
+ * 10 000 ends such a turn early, as FM_SIM_TOO_MANY_STEPS. */
+#define FM_SIM_MAX_STEPS 10000
 
 /* DOP853 (scipy's dop853_coefficients.py, values as doubles). */
 #define NS 12

@@ -77,7 +77,9 @@ PERIOD_TOL = 1e-7
 PERIOD_WINDOW = 32
 # fm_integrate.c's status codes.
 STATUS_NAMES = {0: "ok", 1: "FUNC failed (the mechanism cannot assemble, or f is not finite)",
-                2: "step size too small", 3: "too many steps in one turn", 4: "bad argument", 5: "out of memory"}
+                2: "step size too small (the mechanism stops assembling)",
+                3: "over 10000 steps in one turn (the motion runs into a configuration where the mechanism "
+                   "stops assembling)", 4: "bad argument", 5: "out of memory"}
 DIRECTIONS = ("up", "down")
 
 
