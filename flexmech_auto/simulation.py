@@ -11,8 +11,9 @@ previous one (so the jumps show their hysteresis):
 * the integrator is DOP853 in C (csrc/fm_integrate.c), linked into one shared library
   with the model's FUNC and called once per speed through ctypes: no Python in the
   inner loop (measured against scipy's solve_ivp, GSL and others in
-  bench/README-simulate.md; 200 speeds x 300 turns both ways in well under a minute on
-  2 cores);
+  bench/README-simulate.md: 18x faster than solve_ivp's DOP853 through a callback; the
+  issue's 201 speeds x 300 turns both ways take ~37 s of CPU per direction, one thread
+  each);
 * after `transient` turns, every turn's end (u = 0 mod 2 pi) is recorded: the Poincare
   points of the once-per-turn map;
 * over the recorded turns one tangent vector of the variational equations
@@ -326,16 +327,28 @@ def poincare_points_of(sol, n: int, period_slot: int = 10) -> tuple[int, np.ndar
     return turns, np.array([p for _, p in out]), phase
 
 
+def _curve_dir(path: Path) -> ResonanceCurve | None:
+    """The curve of a `flexmech curve` directory (curve.csv and events.json), else None."""
+    if not ((path / "curve.csv").is_file() and (path / "events.json").is_file()):
+        return None
+    try:
+        return load_curve(path)
+    except (OSError, ValueError, KeyError):
+        return None
+
+
 def _solution_files(source) -> list[Path]:
     """The s-files behind `source`: a ResonanceCurve (its raw files), a curve directory
-    (events.json), or any directory (every ``s.*`` below it), or an s-file."""
+    (curve.csv, events.json), any other directory (every ``s.*`` below it: a cascade's
+    ``period1/``, ``branchN_periodP/``), or an s-file."""
     if isinstance(source, ResonanceCurve):
         return sorted(Path(p) for k, p in source.raw.items() if k.startswith("s."))
     path = Path(source)
     if path.is_file():
         return [path]
-    if (path / "events.json").is_file():
-        return _solution_files(load_curve(path))
+    curve = _curve_dir(path)
+    if curve is not None:
+        return _solution_files(curve)
     return sorted(p for p in path.rglob("s.*") if p.is_file())
 
 
@@ -390,13 +403,25 @@ def auto_orbits(sources: Iterable, layout, parameters: dict, continuation: str =
 
 
 def _events_of(sources: Iterable) -> list[Event]:
+    """The AUTO events of `sources`: a curve's, or those an ``events.json`` lists (a
+    cascade's: every branch's), once each (type and V to 1e-9)."""
     events = []
     for src in sources:
         if isinstance(src, ResonanceCurve):
             events += src.events
-        elif (Path(src) / "events.json").is_file():
-            events += load_curve(src).events
-    return sorted(events, key=lambda e: e.V)
+            continue
+        path = Path(src)
+        curve = _curve_dir(path) if path.is_dir() else None
+        if curve is not None:
+            events += curve.events
+        elif (path / "events.json").is_file():
+            try:
+                doc = json.loads((path / "events.json").read_text())
+                events += [Event.from_dict(e) for e in doc.get("events", [])]
+            except (OSError, ValueError, KeyError, TypeError):
+                pass
+    unique = {(e.type, round(e.V, 9)): e for e in events}
+    return sorted(unique.values(), key=lambda e: e.V)
 
 
 # ----------------------------------------------------------------------------------------

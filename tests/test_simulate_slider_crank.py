@@ -325,3 +325,10 @@ def test_simulate_writes_poincare_points_exponents_and_the_figure(case_a):
     assert len(lyap) == sum(len(sw.V) for sw in sim.sweeps.values())
     png = plot_bifurcation(sim, out / "bifurcation.png")
     assert png.stat().st_size > 20000
+    # any directory of AUTO's files serves for the overlay (a cascade's period1/ and
+    # branchN_periodP/): the case's whole directory gives the same orbits
+    model = prepare_model("slider_crank")
+    params = model.parameters.validate(dict(case_a["values"]))
+    whole = auto_orbits([case_a["dir"]], model.layout, params)
+    parts = auto_orbits([case_a["dir"] / "curve", case_a["dir"] / "pd"], model.layout, params)
+    assert [(o.V, o.turns) for o in whole] == [(o.V, o.turns) for o in parts]
