@@ -19,8 +19,8 @@ from .fortfiles import (ParseError, read_constants, read_fort7, read_fort8, read
                         solution_by_label, write_constants)
 from .runner import AutoInstall, RunResult, build_executable, run_auto  # noqa: E402
 from .physical import SliderCrankRig, paper_experiment_rig  # noqa: E402
-from .api import BoundaryMap, Curve, boundaries, curve, load_curve  # noqa: E402
+from .api import BoundaryMap, CascadeMap, Curve, boundaries, cascade, curve, load_curve, simulate  # noqa: E402
 
-__all__ = ["AutoInstall", "BoundaryMap", "Curve", "ParseError", "RunResult", "SliderCrankRig", "boundaries",
+__all__ = ["AutoInstall", "BoundaryMap", "CascadeMap", "Curve", "cascade", "ParseError", "RunResult", "SliderCrankRig", "boundaries",
            "build_executable", "curve", "load_curve", "paper_experiment_rig", "read_constants", "read_fort7",
-           "read_fort8", "read_fort9", "run_auto", "solution_by_label", "write_constants", "__version__"]
+           "read_fort8", "read_fort9", "run_auto", "simulate", "solution_by_label", "write_constants", "__version__"]

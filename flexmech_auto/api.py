@@ -307,3 +307,99 @@ def boundaries(model: str, *, R1: tuple[float, float] = (0.01, 0.25), V_min: flo
               for c in result.curves]
     return BoundaryMap(list(result.loci), list(result.points), bands, curves, tuple(result.seeds),
                        tuple(result.fills), list(result.missed), None if tmp is not None else where, result)
+
+
+@dataclass(frozen=True)
+class CascadeMap:
+    """A period-doubling cascade: the period-1 curve and the branches born at its flips,
+    theirs, ... (`cascade.compute_cascade`).
+
+    Attributes
+    ----------
+    branches : list of cascade.Branch
+        Each with its `period` in crank turns, its `parent` branch, the flip it was born
+        at (`origin`) and its curve (points, confirmed events).
+    sequences : list of cascade.Sequence
+        Successive flips down each line of descent, with the Feigenbaum ratios and the
+        estimated accumulation speed.
+    out : Path or None
+    """
+
+    branches: list
+    sequences: list
+    links: list
+    out: Path | None = None
+
+    def plot(self, ax=None):
+        """Amplitude against V of every branch, coloured by period; returns the Axes."""
+        from .plotting import draw_cascade
+
+        if ax is None:
+            import matplotlib.pyplot as plt
+
+            _, ax = plt.subplots(figsize=(7.5, 5.0))
+        draw_cascade(ax, self.branches)
+        ax.set_xlabel("crank speed V")
+        ax.set_ylabel(r"amplitude max$|\gamma|$")
+        ax.legend(fontsize=8)
+        return ax
+
+
+def cascade(model: str, *, V_min: float = 0.1, V_max: float = 1.35, levels: int = 3,
+            amp_max: float = DEFAULT_AMP_MAX, out: str | os.PathLike | None = None, modes: int | None = None,
+            progress: Progress = None, auto_dir: str | os.PathLike | None = None, workers: int | None = None,
+            **parameters: float) -> CascadeMap:
+    """The period-doubling cascade of `model`: the period-1 curve over V_min..V_max and,
+    at every flip, the period-doubled branch, down to period 2^levels.
+
+    Other parameters are as in `curve`.
+    """
+    from .cascade import compute_cascade
+
+    where, tmp = _in(out, "cascade")
+    try:
+        result = compute_cascade(model_name(model, modes), parameters, V_min, V_max, where, levels=levels,
+                                 amp_max=amp_max, install=_install(auto_dir), progress=_say(progress),
+                                 workers=workers)
+    finally:
+        if tmp is not None:
+            tmp.cleanup()
+    branches = result.branches if tmp is None else [replace(b, curve=replace(b.curve, raw={}), out=None)
+                                                    for b in result.branches]
+    return CascadeMap(branches, result.sequences, result.links, None if tmp is not None else where)
+
+
+def simulate(model: str, *, V, turns: int = 300, transient: int = 100, directions=("up", "down"),
+             workers: int | None = None, curves=None, overlay: bool = True, out: str | os.PathLike | None = None,
+             progress: Progress = None, auto_dir: str | os.PathLike | None = None, **parameters: float):
+    """Time integration of the same generated equations over a sweep of crank speeds
+    `V`, up and down (each speed from the last state of the one before): Poincare points
+    once per crank turn after `transient` turns, and the largest Lyapunov exponent per
+    turn (`simulation.compute_simulation`).
+
+    With `overlay`, the AUTO orbits to compare with come from the result directories
+    `curves` (a `curve` or `cascade` out), or, without them, from a curve computed over
+    the simulated speeds into ``out/curve``.  Returns a `simulation.Simulation`.
+    """
+    from .simulation import compute_simulation
+
+    speeds = [float(v) for v in V]
+    if not speeds or min(speeds) <= 0:
+        raise ValueError(f"V takes crank speeds > 0, got {V!r}")
+    where, tmp = _in(out, "simulate")
+    say = _say(progress)
+    try:
+        curve_dirs = [Path(d) for d in curves or []]
+        if overlay and not curve_dirs:
+            data = compute_curve(model, parameters, min(speeds), max(speeds), where / "curve",
+                                 install=_install(auto_dir), progress=say)
+            curve_dirs = [where / "curve"]
+            for u in data.unresolved:
+                if say:
+                    say(f"warning: a {u.kind} between V = {u.V[0]:.6g} and {u.V[1]:.6g} was not located: {u.reason}")
+        return compute_simulation(model, parameters, speeds, where, turns=turns, transient=transient,
+                                  directions=tuple(directions), workers=workers, curve_dirs=curve_dirs,
+                                  install=_install(auto_dir), progress=say)
+    finally:
+        if tmp is not None:
+            tmp.cleanup()

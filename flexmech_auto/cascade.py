@@ -39,7 +39,6 @@ import numpy as np
 
 from .analysis.resonance import Event, ResonanceCurve, slice_run
 from .atomic import write_text_atomic
-from .codegen.catalog import catalog_entry
 from .codegen.constants import sweep_constants
 from .pipeline import (DEFAULT_AMP_MAX, _progress_default, _settle_sweep, _within_stops, compute_curve, load_curve,
                        prepare_model, write_curve_outputs)
@@ -149,6 +148,52 @@ def _merge_ways(first: ResonanceCurve, second: ResonanceCurve | None, V_scale, a
     return join_runs([(second, True), (first, False)]), True
 
 
+def doubled_branch(model, params: dict, parent: Branch, flip: Event, number: int, where: Path, V_min: float,
+                   V_max: float, amp_max: float, say: Callable[[str], None], workers: int | None = None
+                   ) -> tuple[Branch | None, int]:
+    """The branch of period 2p born at the flip `flip` of `parent` (period p), both ways
+    from it (the two ways run side by side), written to `where`; and the AUTO runs it
+    took.  None where AUTO could not switch there."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    entry = model.entry
+    period = 2 * parent.period
+    raw = where / "raw"
+    raw.mkdir(parents=True, exist_ok=True)
+    V_scale, amp_scale = V_max - V_min, amp_max
+    c_base = sweep_constants(model.layout, entry.continuation, V_min, V_max, amp_max, irs=flip.label).with_(
+        NTST=_ntst(period), NMX=BRANCH_NMX)
+    own = Ledger()       # each branch has its own budget of re-runs
+
+    def way(arg):
+        sign, tag = arg
+        try:
+            return _switch(model, params, parent, flip, sign, f"switch.{tag}", raw, c_base, say, own, 1,
+                           V_scale, amp_scale)
+        except AutoError as err:
+            say(f"[{model.name}]   branch {number} {tag}: AUTO failed: {str(err).splitlines()[0]}")
+            return None
+
+    n_workers = workers or os.cpu_count() or 1
+    with ThreadPoolExecutor(max_workers=2 if n_workers > 1 else 1) as pool:
+        ways = list(pool.map(way, ((+1, "fw"), (-1, "bw"))))
+    first = ways[0][0] if ways[0] else None
+    second = ways[1][0] if ways[1] else None
+    if first is None and second is None:
+        say(f"[{model.name}]   branch {number}: AUTO could not switch at the flip")
+        return None, own.runs
+    if first is None:
+        first, second = second, None
+    curve, both = _merge_ways(first, second, V_scale, amp_scale)
+    raw_files = {f"{kind}.{r}": raw / f"{kind}.{r}" for r in own.names for kind in "bsd"
+                 if (raw / f"{kind}.{r}").is_file()}
+    curve = replace(curve, raw=raw_files)
+    write_curve_outputs(curve, where, continuation=entry.continuation, amplitude=model.layout.amplitude_name,
+                        origin=entry.spec.origin, request={"period": period, "parent": parent.number, "flip_V": flip.V},
+                        cost={"auto_runs": own.runs, "reruns": own.reruns, "auto_seconds": own.seconds})
+    return Branch(number, period, parent.number, flip, curve, where, both), own.runs
+
+
 def compute_cascade(name: str, values: dict, V_min: float, V_max: float, out: str | os.PathLike, *,
                     levels: int = 3, amp_max: float = DEFAULT_AMP_MAX, install: AutoInstall | None = None,
                     progress: Callable[[str], None] | None = _progress_default, workers: int | None = None) -> Cascade:
@@ -171,7 +216,6 @@ def compute_cascade(name: str, values: dict, V_min: float, V_max: float, out: st
                          progress=progress, workers=workers)
     base = load_curve(out / "period1")      # raw paths as written
     model = prepare_model(name, install)
-    entry = catalog_entry(name)
     params = model.parameters.validate(dict(values))
     V_scale, amp_scale = V_max - V_min, amp_max
     branches = [Branch(0, 1, None, None, base, out / "period1")]
@@ -190,37 +234,14 @@ def compute_cascade(name: str, values: dict, V_min: float, V_max: float, out: st
             links.append((known.number, flip.V))
             continue
         number = len(branches)
-        where = out / f"branch{number}_period{period}"
-        raw = where / "raw"
-        raw.mkdir(parents=True, exist_ok=True)
         say(f"[{name}] branch {number}: period {period}, from the flip at V = {flip.V:.6g} of branch {parent.number}")
-        c_base = sweep_constants(model.layout, entry.continuation, V_min, V_max, amp_max, irs=flip.label).with_(
-            NTST=_ntst(period), NMX=BRANCH_NMX)
-        ways, own = [], Ledger()       # each branch has its own budget of re-runs
-        for sign, way in ((+1, "fw"), (-1, "bw")):
-            try:
-                ways.append(_switch(model, params, parent, flip, sign, f"switch.{way}", raw, c_base, say, own,
-                                    workers, V_scale, amp_scale))
-            except AutoError as err:
-                say(f"[{name}]   branch {number} {way}: AUTO failed: {str(err).splitlines()[0]}")
-                ways.append(None)
-        first = ways[0][0] if ways[0] else None
-        second = ways[1][0] if ways[1] else None
-        if first is None and second is None:
-            say(f"[{name}]   branch {number}: AUTO could not switch at the flip")
+        branch, cost = doubled_branch(model, params, parent, flip, number, out / f"branch{number}_period{period}",
+                                      V_min, V_max, amp_max, say, workers)
+        runs += cost
+        if branch is None:
             continue
-        if first is None:
-            first, second = second, None
-        curve, both = _merge_ways(first, second, V_scale, amp_scale)
-        runs += own.runs
-        raw_files = {f"{kind}.{r}": raw / f"{kind}.{r}" for r in own.names for kind in "bsd"
-                     if (raw / f"{kind}.{r}").is_file()}
-        curve = replace(curve, raw=raw_files)
-        write_curve_outputs(curve, where, continuation=entry.continuation, amplitude=model.layout.amplitude_name,
-                            origin=entry.spec.origin,
-                            request={"period": period, "parent": parent.number, "flip_V": flip.V})
-        branch = Branch(number, period, parent.number, flip, curve, where, both)
         branches.append(branch)
+        curve = branch.curve
         say(f"[{name}]   branch {number}: {len(curve.V)} points, " + ", ".join(
             f"{e.type} at V = {e.V:.6g}" for e in curve.events) + ("" if curve.events else "no events"))
         queue += [(branch, e) for e in curve.events if e.type == "PD"]

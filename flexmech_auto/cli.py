@@ -7,6 +7,7 @@ in the crank length - crank speed plane (Beale & Lee 1996).
 
     flexmech curve slider_crank --set R1=0.04 --set M=2 --set mu1=0.085 --out my_curve
     flexmech boundaries slider_crank --set M=2 --set mu1=0.085 --R1 0.01:0.25 --out my_map
+    flexmech cascade slider_crank --set M=9.2 --set mu1=0.085 --set R1=0.087 --V-min 0.25 --V-max 0.45 --out c
     flexmech simulate slider_crank --set M=9.2 --set R1=0.087 --V 0.30:0.40:0.0005 --out sim
     flexmech build-auto          (AUTO-07p from public source, for an installed package)
     flexmech info                (the AUTO install in use)
@@ -198,6 +199,85 @@ def _cmd_boundaries(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_cascade(args: argparse.Namespace) -> int:
+    from .api import cascade as compute
+
+    values = _parse_sets(args.set)
+    out = Path(args.out)
+    plotting = _plotting_ahead()
+    result = compute(args.model, V_min=args.V_min, V_max=args.V_max, levels=args.levels, amp_max=args.amp_max,
+                     out=out, modes=args.modes, progress=True, auto_dir=args.auto_dir, **values)
+    plotting.join()
+    from .plotting import plot_cascade
+
+    title = f"{args.model}: period-doubling cascade, " + ", ".join(f"{k} = {v:g}" for k, v in values.items())
+    plot_cascade(result.branches, out / "cascade.png", title)
+    for b in result.branches:
+        origin = "" if b.origin is None else f" from the flip at V = {b.origin.V:.6f} of branch {b.parent}"
+        print(f"branch {b.number}: period {b.period}{origin}; " + (", ".join(
+            f"{e.type} V = {e.V:.6f}" for e in b.curve.events) or "no events"))
+        _warn_unresolved(b.curve, f" branch {b.number}:")
+    for seq in result.sequences:
+        ratios = ", ".join(f"{d:.4g}" for d in seq.deltas) or "none (two flips)"
+        print(f"flips of periods {'-'.join(str(p) for p in seq.periods)} at V = "
+              + ", ".join(f"{v:.6f}" for v in seq.V) + f"; Feigenbaum ratios {ratios}; accumulation near V = "
+              f"{seq.V_accumulation:.6f} (delta {seq.delta_used:.4g})")
+    print(f"wrote {out / 'events.json'}, {out / 'cascade.json'}, {out / 'cascade.png'}, a directory per branch")
+    return 0
+
+
+def _parse_speeds(text: str) -> list[float]:
+    """``a:b:step`` -> a, a + step, ... up to b (b included when on the grid); ``a,b,c`` -> those."""
+    try:
+        if ":" in text:
+            a, b, step = (float(x) for x in text.split(":"))
+        else:
+            speeds = [float(x) for x in text.split(",") if x.strip()]
+            if not speeds or min(speeds) <= 0:
+                raise ValueError
+            return speeds
+    except ValueError:
+        raise ValueError(f"--V takes a:b:step (e.g. 0.30:0.40:0.0005) or speeds a,b,c > 0; got {text!r}") from None
+    if not (0 < a < b and step > 0):
+        raise ValueError(f"--V a:b:step needs 0 < a < b and step > 0; got {text!r}")
+    n = int((b - a) / step + 1e-9)
+    return [round(a + k * step, 12) for k in range(n + 1)]
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    from .api import simulate
+    from .simulation import jumps
+
+    values = _parse_sets(args.set)
+    speeds = _parse_speeds(args.V)
+    out = Path(args.out)
+    directions = ("up", "down") if args.direction == "both" else (args.direction,)
+    plotting = _plotting_ahead()
+    sim = simulate(args.model, V=speeds, turns=args.turns, transient=args.transient, directions=directions,
+                   workers=args.workers, curves=args.curve, overlay=not args.no_auto, out=out, progress=True,
+                   auto_dir=args.auto_dir, **values)
+    plotting.join()
+    from .plotting_time import plot_bifurcation
+
+    plot_bifurcation(sim, out / "bifurcation.png")
+    for d, sw in sim.sweeps.items():
+        for a, b in jumps(sw):
+            print(f"{d:4s} jump between V = {a:.6g} and {b:.6g}")
+        chaotic = sw.V[sw.lyapunov > 0]
+        if chaotic.size:
+            print(f"{d:4s} positive Lyapunov exponent at {chaotic.size} speeds, V = {chaotic.min():.6g} ... "
+                  f"{chaotic.max():.6g}")
+        failed = sw.V[sw.status != 0]
+        if failed.size:
+            print(f"{d:4s} no bounded motion (the mechanism cannot assemble) at {failed.size} speeds, "
+                  f"V = {failed.min():.6g} ... {failed.max():.6g}")
+    for e in sim.events:
+        print(f"AUTO {e.type:3s} V = {e.V:.6f}")
+    print(f"wrote {out / 'poincare.csv'}, {out / 'lyapunov.csv'}, {out / 'auto_poincare.csv'}, "
+          f"{out / 'simulation.json'}, {out / 'bifurcation.png'} ({sim.seconds:.1f} s)")
+    return 0
+
+
 def _cmd_experiment(args: argparse.Namespace) -> int:
     from .physical import paper_experiment_rig
     from .pipeline import compute_experiment, experiment_table
@@ -211,11 +291,56 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
     for case in cases:
         _warn_unresolved(case.curve, f" {case.crank_length_in:g} in crank:")
     csv, md = experiment_table(cases)
+    if args.cascade_levels:
+        md += "\n" + _experiment_cascade(cases, out, args.cascade_levels, install, args.workers)
     write_text_atomic(out / "events_vs_paper.csv", csv)
     write_text_atomic(out / "events_vs_paper.md", md)
     print(md)
-    print(f"wrote {out / 'fig6_resonance_curves_rpm.png'}, {out / 'events_vs_paper.md'}")
+    print(f"wrote {out / 'fig6_resonance_curves_rpm.png'}, {out / 'events_vs_paper.md'}"
+          + (f", {out / 'cascade_1in_rpm.png'}" if args.cascade_levels else ""))
     return 0
+
+
+# The 1 in crank's cascade is computed over this window of crank speed [rpm]: around the
+# paper's "period-doubling cascade ... expected near 780 rpm" (section 4.1.2).
+CASCADE_RPM = (740.0, 850.0)
+
+
+def _experiment_cascade(cases, out: Path, levels: int, install, workers) -> str:
+    """The period-doubling cascade of the 1 in crank near 780 rpm, in rpm: its figure
+    (cascade_1in_rpm.png, the paper's 780 rpm marked) and a paragraph for the table."""
+    from .cascade import compute_cascade
+    from .physical import INCH, PAPER_MU1, paper_experiment_rig
+    from .plotting import plot_cascade
+
+    rig = paper_experiment_rig()
+    case = next(c for c in cases if abs(c.crank_length_in - 1.0) < 1e-9)
+    values = {k: v for k, v in case.curve.parameters.items() if k in ("M", "F")}
+    values.update(R1=case.R1, mu1=PAPER_MU1)
+    lo, hi = (rig.V_from_rpm(r) for r in CASCADE_RPM)
+    result = compute_cascade("slider_crank", values, lo, hi, out / "cascade_1in", levels=levels, install=install,
+                             workers=workers)
+    plot_cascade(result.branches, out / "cascade_1in_rpm.png",
+                 f"1 in crank (R1 = {case.R1:.4f}, M = {values['M']:g}): period doubling near 780 rpm",
+                 x_scale=rig.rpm_from_V(1.0), y_scale=rig.deflection(1.0, "in"), xlabel="crank speed [rpm]",
+                 ylabel="mid-span rod deflection [in]", marks=((780.0, "paper: cascade expected near 780 rpm"),))
+    lines = [f"Period-doubling cascade of the 1 in crank between {CASCADE_RPM[0]:g} and {CASCADE_RPM[1]:g} rpm "
+             f"(`cascade_1in/`, `cascade_1in_rpm.png`); the paper: \"a period-doubling cascade is expected\" "
+             f"near 780 rpm.", ""]
+    for b in result.branches:
+        flips = [e for e in b.curve.events if e.type == "PD"]
+        stable = "stable somewhere" if b.curve.stable.any() else "unstable throughout"
+        lines.append(f"- branch {b.number}, period {b.period}" + (
+            f", born at the flip at {rig.rpm_from_V(b.origin.V):.1f} rpm" if b.origin is not None else "")
+            + f" ({stable}): flips at " + (", ".join(f"{rig.rpm_from_V(e.V):.1f}" for e in flips) or "none")
+            + " rpm")
+    for seq in result.sequences:
+        rpm = [rig.rpm_from_V(v) for v in seq.V]
+        lines.append(f"- successive flips, periods {'-'.join(str(p) for p in seq.periods)}: "
+                     + ", ".join(f"{r:.1f}" for r in rpm) + " rpm; Feigenbaum ratios "
+                     + (", ".join(f"{d:.3g}" for d in seq.deltas) or "(one pair: 4.669 assumed)")
+                     + f"; accumulation estimated at {rig.rpm_from_V(seq.V_accumulation):.1f} rpm")
+    return "\n".join(lines) + "\n"
 
 
 def _cmd_four_bar_study(args: argparse.Namespace) -> int:
@@ -349,9 +474,41 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, help="the map's directory (created)")
     p.set_defaults(func=_cmd_boundaries)
 
+    p = sub.add_parser("simulate", help="time-domain check: Poincare points and Lyapunov exponents over a speed "
+                       "sweep up and down, over AUTO's orbits (bifurcation.png)")
+    p.add_argument("model")
+    p.add_argument("--set", action="append", metavar="NAME=VALUE", help="a model parameter (repeatable)")
+    p.add_argument("--V", required=True, metavar="A:B:STEP", help="crank speeds, a:b:step or a,b,c")
+    p.add_argument("--turns", type=int, default=300, help="crank turns per speed (default 300)")
+    p.add_argument("--transient", type=int, default=100, help="of which dropped before recording (default 100)")
+    p.add_argument("--direction", choices=("both", "up", "down"), default="both",
+                   help="sweep the speeds up, down or both (default; each from the last state of the speed before)")
+    p.add_argument("--workers", type=int, default=None, help="threads (default: one per direction, up to the cores)")
+    p.add_argument("--curve", action="append", metavar="DIR",
+                   help="AUTO results to draw under the points: a flexmech curve or cascade directory "
+                        "(repeatable; default: a curve over the speeds is computed into OUT/curve)")
+    p.add_argument("--no-auto", dest="no_auto", action="store_true", help="no AUTO overlay")
+    p.add_argument("--out", required=True, help="the simulation's directory (created)")
+    p.set_defaults(func=_cmd_simulate)
+
+    p = sub.add_parser("cascade", help="period-doubling cascade: the period-1 curve and the branches born at its "
+                                       "flips, down to period 2^levels; events.json, cascade.json, cascade.png")
+    p.add_argument("model")
+    p.add_argument("--set", action="append", metavar="NAME=VALUE", help="a model parameter (repeatable)")
+    p.add_argument("--V-min", dest="V_min", type=float, default=0.1, help="lowest crank speed V (default 0.1)")
+    p.add_argument("--V-max", dest="V_max", type=float, default=1.35, help="highest crank speed V (default 1.35)")
+    p.add_argument("--levels", type=int, default=3, help="down to period 2^levels (default 3: period 8)")
+    p.add_argument("--amp-max", dest="amp_max", type=float, default=0.5,
+                   help="branches stop where max|gamma| passes this (default 0.5)")
+    p.add_argument("--modes", type=int, default=None, metavar="N", help="bending modes on the flexible link")
+    p.add_argument("--out", required=True, help="the cascade's directory (created)")
+    p.set_defaults(func=_cmd_cascade)
+
     p = sub.add_parser("experiment", help="the M = 9.2 apparatus of sec. 4.1.2 in rpm and inches (paper Fig. 6)")
     p.add_argument("--out", default="results/experiment")
     p.add_argument("--M", type=float, default=None, help="mass ratio (default: the paper's 9.2)")
+    p.add_argument("--cascade-levels", dest="cascade_levels", type=int, default=0, metavar="N",
+                   help="also the 1 in crank's period-doubling cascade near 780 rpm, down to period 2^N (default: none)")
     p.add_argument("--workers", type=int, default=None)
     p.set_defaults(func=_cmd_experiment)
 

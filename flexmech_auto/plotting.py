@@ -42,16 +42,16 @@ def draw_curve(ax, curve: ResonanceCurve, color, label: str, x_scale: float = 1.
         ax.plot(e.V * x_scale, e.amplitude * y_scale, marker=marker, color=ecolor, ms=6, mfc="none", mew=1.5)
 
 
-def legend_for_events(ax, kinds) -> None:
-    """Legend entries for the event markers of `kinds` and the two line styles, each
-    once on an axes however many curves are drawn on it."""
+def legend_for_events(ax, kinds, orbits: str = "period-1") -> None:
+    """Legend entries for the event markers of `kinds` and the two line styles (stable
+    and unstable `orbits`), each once on an axes however many curves are drawn on it."""
     have = {line.get_label() for line in ax.get_lines()}
     for kind in kinds:
         marker, color = EVENT_MARKERS[kind]
         label = f"{kind}: {EVENT_MEANING[kind]}"
         if label not in have:
             ax.plot([], [], marker=marker, color=color, ls="none", mfc="none", mew=1.5, label=label)
-    for label, style, width in (("stable period-1", "-", 1.6), ("unstable period-1", "--", 1.0)):
+    for label, style, width in ((f"stable {orbits}", "-", 1.6), (f"unstable {orbits}", "--", 1.0)):
         if label not in have:
             ax.plot([], [], color="0.3", ls=style, lw=width, label=label)
 
@@ -200,6 +200,43 @@ def draw_boundaries(ax, boundaries, bands, label_R1: float | None = None) -> Non
     ax.set_ylim(0, max(R1_top) * 1.03 if R1_top else None)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, loc="upper right")
+
+
+PERIOD_COLORS = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown")
+
+
+def draw_cascade(ax, branches, x_scale: float = 1.0, y_scale: float = 1.0) -> None:
+    """Amplitude against V of every branch of a cascade (`cascade.Branch`), coloured by
+    its period in crank turns, stable orbits solid and unstable dashed, events marked."""
+    seen = set()
+    for b in sorted(branches, key=lambda b: b.period):
+        color = PERIOD_COLORS[min(int(np.log2(b.period)), len(PERIOD_COLORS) - 1)]
+        label = None if b.period in seen else f"period {b.period}"
+        seen.add(b.period)
+        draw_curve(ax, b.curve, color, label, x_scale=x_scale, y_scale=y_scale)
+    legend_for_events(ax, sorted({e.type for b in branches for e in b.curve.events}, key=list(EVENT_MARKERS).index),
+                      orbits="orbits")
+
+
+def plot_cascade(branches, path: Path, title: str, x_scale: float = 1.0, y_scale: float = 1.0,
+                 xlabel: str = "non-dimensional crank speed V", ylabel: str = AMPLITUDE_LABEL,
+                 marks: tuple = ()) -> Path:
+    """`draw_cascade` on a figure of its own, written to `path`; `marks` are (x, text)
+    pairs drawn as vertical lines (e.g. a speed the paper reports)."""
+    fig = Figure(figsize=(7.5, 5.0))
+    ax = fig.subplots()
+    draw_cascade(ax, branches, x_scale, y_scale)
+    for x, text in marks:
+        ax.axvline(x, color="0.4", lw=0.8, ls=":")
+        ax.text(x, 0.98, f" {text}", transform=ax.get_xaxis_transform(), va="top", fontsize=7, color="0.3")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.set_ylim(bottom=0)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="upper right")
+    fixed_margins(fig, title)
+    return save_figure(fig, path, tight=False)
 
 
 def plot_experiment(cases, rig, path: Path, title: str) -> Path:

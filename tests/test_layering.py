@@ -30,10 +30,10 @@ ALLOWED = {
     "simulation": {"analysis", "atomic", "codegen", "fortfiles", "native", "pipeline", "runner", "parameters"},
     "plotting_time": {"analysis", "plotting", "simulation", "fortfiles"},
     "cascade": {"analysis", "atomic", "codegen", "pipeline", "relocation", "runner"},
-    "api": {"codegen", "runner", "analysis", "pipeline", "plotting", "physical"},
+    "api": {"cascade", "simulation", "codegen", "runner", "analysis", "pipeline", "plotting", "physical"},
     "cli": {"autobuild", "mechanisms", "eom", "codegen", "runner", "fortfiles", "analysis", "physical",
             "plotting", "pipeline", "reference", "__init__", "atomic", "relocation", "api", "simulation",
-            "plotting_time"},
+            "plotting_time", "cascade"},
     "__init__": {"runner", "fortfiles", "mechanisms", "eom", "codegen", "analysis", "pipeline", "physical", "api"},
     "__main__": {"cli"},
 }
