@@ -50,9 +50,11 @@ FEIGENBAUM_DELTA = 4.669201609
 # the period-1 curve's mesh (NTST 40), up to MAX_NTST.
 NTST_PER_TURN = 40
 MAX_NTST = 320
-# A branch point within this of a flip of its parent (V over the sweep's range, the
-# amplitude over amp_max) is that flip: the branch has come back to its parent there.
-RETURN_TOL = 2e-3
+# A branch passing within this of a flip of its parent (in V, and in the amplitude over
+# amp_max) has come back to its parent there; a flip within it of a branch lies on it.
+RETURN_TOL = 1e-3
+# The sweeps' largest step in V: the default's 0.01, or a 40th of a narrow window.
+STEPS_PER_WINDOW = 40
 # The first points of a branch are its parent's orbit doubled: the return is looked for after them.
 RETURN_SKIP = 3
 # Steps of one branch run (it may also end at the sweep's stops).
@@ -100,13 +102,31 @@ def _ntst(period: int) -> int:
     return min(NTST_PER_TURN * period, MAX_NTST)
 
 
-def _returns(run: ResonanceCurve, flips: list[Event], V_scale: float, amp_scale: float, skip: int) -> int | None:
-    """The first point (after the first `skip`) where the branch meets a flip of its parent."""
-    for k in range(skip, len(run.V)):
-        for e in flips:
-            if abs(run.V[k] - e.V) / V_scale <= RETURN_TOL and abs(run.amplitude[k] - e.amplitude) / amp_scale <= RETURN_TOL:
-                return k
-    return None
+def _near(curve: ResonanceCurve, V: float, amplitude: float, amp_scale: float, tol: float) -> int | None:
+    """The first point of `curve` after which its polyline passes within `tol` of (V,
+    amplitude), V as it is (non-dimensional, of order 1) and the amplitude over
+    `amp_scale`: a test of the polyline, not of its points, so that it holds for any
+    step; None where it does not pass there."""
+    x, y = np.asarray(curve.V, float), np.asarray(curve.amplitude, float) / amp_scale
+    if len(x) < 2:
+        return None
+    p = np.array([V, amplitude / amp_scale])
+    a = np.column_stack([x[:-1], y[:-1]])
+    ab = np.column_stack([np.diff(x), np.diff(y)])
+    t = np.clip(np.einsum("ij,ij->i", p - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300), 0.0, 1.0)
+    hit = np.flatnonzero(np.linalg.norm(a + t[:, None] * ab - p, axis=1) <= tol)
+    return int(hit[0]) if len(hit) else None
+
+
+def _returns(run: ResonanceCurve, flips: list[Event], amp_scale: float, skip: int) -> int | None:
+    """The first point (after the first `skip`) from which the branch meets a flip of its
+    parent: the branch has come back to its parent there."""
+    hits = []
+    for e in flips:
+        k = _near(slice_run(run, skip, len(run.V)), e.V, e.amplitude, amp_scale, RETURN_TOL)
+        if k is not None:
+            hits.append(skip + k + 1)
+    return min(hits) if hits else None
 
 
 def _switch(model, params, parent: Branch, flip: Event, sign: int, tag: str, raw: Path, c_base, say, ledger,
@@ -127,7 +147,7 @@ def _switch(model, params, parent: Branch, flip: Event, sign: int, tag: str, raw
     if len(run.V) < 2:
         return None
     parent_flips = [e for e in parent.curve.events if e.type == "PD"]
-    back = _returns(run, parent_flips, V_scale, amp_scale, skip=RETURN_SKIP)
+    back = _returns(run, parent_flips, amp_scale, skip=RETURN_SKIP)
     if back is not None:
         say(f"[{model.name}]   {tag} returns to its parent at the flip near V = {run.V[back]:.6g}: cut there")
         run = slice_run(run, 0, back + 1)
@@ -135,15 +155,14 @@ def _switch(model, params, parent: Branch, flip: Event, sign: int, tag: str, raw
     return settled, names
 
 
-def _merge_ways(first: ResonanceCurve, second: ResonanceCurve | None, V_scale, amp_scale):
+def _merge_ways(first: ResonanceCurve, second: ResonanceCurve | None, amp_scale):
     """The branch from both ways: the second way joined (reversed, before the first) where
     it is not the first's orbits again; whether it was kept."""
     from .analysis.resonance import join_runs
 
     if second is None or len(second.V) < 2:
         return first, False
-    on_first = [first.passes_through(v, a, V_scale, amp_scale) for v, a in zip(second.V[1:], second.amplitude[1:])]
-    if all(on_first):
+    if all(_near(first, v, a, amp_scale, RETURN_TOL) is not None for v, a in zip(second.V, second.amplitude)):
         return first, False
     return join_runs([(second, True), (first, False)]), True
 
@@ -161,8 +180,9 @@ def doubled_branch(model, params: dict, parent: Branch, flip: Event, number: int
     raw = where / "raw"
     raw.mkdir(parents=True, exist_ok=True)
     V_scale, amp_scale = V_max - V_min, amp_max
+    dsmax = min(0.01, (V_max - V_min) / STEPS_PER_WINDOW)
     c_base = sweep_constants(model.layout, entry.continuation, V_min, V_max, amp_max, irs=flip.label).with_(
-        NTST=_ntst(period), NMX=BRANCH_NMX)
+        NTST=_ntst(period), NMX=BRANCH_NMX, DSMAX=dsmax, DS=dsmax)
     own = Ledger()       # each branch has its own budget of re-runs
 
     def way(arg):
@@ -184,7 +204,7 @@ def doubled_branch(model, params: dict, parent: Branch, flip: Event, number: int
         return None, own.runs
     if first is None:
         first, second = second, None
-    curve, both = _merge_ways(first, second, V_scale, amp_scale)
+    curve, both = _merge_ways(first, second, amp_scale)
     raw_files = {f"{kind}.{r}": raw / f"{kind}.{r}" for r in own.names for kind in "bsd"
                  if (raw / f"{kind}.{r}").is_file()}
     curve = replace(curve, raw=raw_files)
@@ -212,8 +232,10 @@ def compute_cascade(name: str, values: dict, V_min: float, V_max: float, out: st
     wall = time.perf_counter()
     out = Path(out)
     install = install or AutoInstall.locate()
+    dsmax = min(0.01, (V_max - V_min) / STEPS_PER_WINDOW)
     base = compute_curve(name, values, V_min, V_max, out / "period1", amp_max=amp_max, install=install,
-                         progress=progress, workers=workers)
+                         progress=progress, workers=workers,
+                         sweep_overrides={"DSMAX": dsmax, "DS": dsmax} if dsmax < 0.01 else None)
     base = load_curve(out / "period1")      # raw paths as written
     model = prepare_model(name, install)
     params = model.parameters.validate(dict(values))
@@ -226,8 +248,8 @@ def compute_cascade(name: str, values: dict, V_min: float, V_max: float, out: st
         period = 2 * parent.period
         if period > 2 ** levels:
             continue
-        known = next((b for b in branches if b.period == period and b.curve.passes_through(
-            flip.V, flip.amplitude, V_scale, amp_scale)), None)
+        known = next((b for b in branches if b.period == period
+                      and _near(b.curve, flip.V, flip.amplitude, amp_scale, RETURN_TOL) is not None), None)
         if known is not None:
             say(f"[{name}] the flip at V = {flip.V:.6g} (period {parent.period}) lies on branch {known.number}: "
                 f"not continued again")
