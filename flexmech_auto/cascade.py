@@ -146,7 +146,8 @@ def _switch(model, params, parent: Branch, flip: Event, sign: int, tag: str, raw
     run = slice_run(run, 1, len(run.V))
     if len(run.V) < 2:
         return None
-    parent_flips = [e for e in parent.curve.events if e.type == "PD"]
+    # its own flip left out: near it the branch is still its parent's orbit, doubled
+    parent_flips = [e for e in parent.curve.events if e.type == "PD" and e is not flip]
     back = _returns(run, parent_flips, amp_scale, skip=RETURN_SKIP)
     if back is not None:
         say(f"[{model.name}]   {tag} returns to its parent at the flip near V = {run.V[back]:.6g}: cut there")

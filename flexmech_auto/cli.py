@@ -303,7 +303,7 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
 
 # The 1 in crank's cascade is computed over this window of crank speed [rpm]: around the
 # paper's "period-doubling cascade ... expected near 780 rpm" (section 4.1.2).
-CASCADE_RPM = (740.0, 850.0)
+CASCADE_RPM = (700.0, 860.0)
 
 
 def _experiment_cascade(cases, out: Path, levels: int, install, workers) -> str:

@@ -358,8 +358,9 @@ def _within_stops(run: ResonanceCurve, c2) -> ResonanceCurve:
     cont = c2.ICP[0]
     lo, hi = min(c2.UZSTOP[cont]), max(c2.UZSTOP[cont])
     amax = min((v for k, values in c2.UZSTOP.items() if k != cont for v in values), default=np.inf)
-    pad = 1e-9 * max(1.0, abs(hi))
-    outside = np.flatnonzero((run.V < lo - pad) | (run.V > hi + pad) | (run.amplitude > amax * (1 + 1e-9)))
+    # AUTO locates a stop to its own tolerance: the 2- and 3-mode sweeps end at V_max + 9e-8
+    pad = 1e-6 * max(1.0, abs(hi))
+    outside = np.flatnonzero((run.V < lo - pad) | (run.V > hi + pad) | (run.amplitude > amax * (1 + 1e-6)))
     return run if len(outside) == 0 else slice_run(run, 0, int(outside[0]))
 
 
