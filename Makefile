@@ -33,7 +33,7 @@ else
   AUTO_TARGET := check-auto-dir
 endif
 
-.PHONY: all venv auto check-auto-dir gfortran test test-fast slider_crank four_bar experiment boundaries bench models check-generated clean distclean ref-venv check-venv
+.PHONY: all venv auto check-auto-dir gfortran test test-fast slider_crank four_bar experiment boundaries bench docs models check-generated clean distclean ref-venv check-venv
 
 all: test
 
@@ -162,8 +162,13 @@ check-generated: models
 	@test -z "$$(git status --porcelain -- auto_models/)" || { git status --short -- auto_models/; \
 	  echo "error: auto_models/ differs from a fresh generation (commit the regenerated files)" >&2; exit 1; }
 
+## docs: the Sphinx site into docs/_build/html, warnings as errors; the examples/ it
+## shows run first, into docs/_generated/ (again only when they or the package changed).
+docs: venv auto
+	$(PY) -m sphinx -W --keep-going -b html docs docs/_build/html
+
 clean:
-	rm -rf runs results .pytest_cache
+	rm -rf runs results .pytest_cache docs/_build docs/_generated
 	find . -name __pycache__ -type d -prune -exec rm -rf {} +
 
 distclean: clean

@@ -95,7 +95,8 @@ class Sequence:
 class Cascade:
     branches: list[Branch]
     sequences: list[Sequence]
-    links: list = field(default_factory=list)    # (branch, flip V): flips on a branch already found
+    # (branch, parent, flip): a flip of `parent` that lies on `branch`, found from its other end
+    links: list = field(default_factory=list)
 
 
 def _ntst(period: int) -> int:
@@ -254,7 +255,7 @@ def compute_cascade(name: str, values: dict, V_min: float, V_max: float, out: st
         if known is not None:
             say(f"[{name}] the flip at V = {flip.V:.6g} (period {parent.period}) lies on branch {known.number}: "
                 f"not continued again")
-            links.append((known.number, flip.V))
+            links.append((known.number, parent.number, flip))
             continue
         number = len(branches)
         say(f"[{name}] branch {number}: period {period}, from the flip at V = {flip.V:.6g} of branch {parent.number}")
@@ -268,7 +269,7 @@ def compute_cascade(name: str, values: dict, V_min: float, V_max: float, out: st
         say(f"[{name}]   branch {number}: {len(curve.V)} points, " + ", ".join(
             f"{e.type} at V = {e.V:.6g}" for e in curve.events) + ("" if curve.events else "no events"))
         queue += [(branch, e) for e in curve.events if e.type == "PD"]
-    sequences = feigenbaum_sequences(branches)
+    sequences = feigenbaum_sequences(branches, links)
     write_cascade_outputs(branches, sequences, links, out, cost={"seconds": time.perf_counter() - wall,
                                                                  "auto_runs": runs})
     say(f"[{name}] {len(branches)} branches (periods {sorted({b.period for b in branches})}), "
@@ -277,34 +278,40 @@ def compute_cascade(name: str, values: dict, V_min: float, V_max: float, out: st
     return Cascade(branches, sequences, links)
 
 
-def feigenbaum_sequences(branches: list[Branch]) -> list[Sequence]:
-    """Every line of descent of two or more successive flips, from a period-1 flip down,
-    with its ratios and accumulation estimate."""
-    children = {}
-    for b in branches:
-        if b.parent is not None:
-            children.setdefault(b.parent, []).append(b)
+def feigenbaum_sequences(branches: list[Branch], links: list = ()) -> list[Sequence]:
+    """Every line of descent of two or more successive flips, from each period-1 flip
+    down, with its ratios and accumulation estimate.
 
-    def successor(child: Branch) -> Event | None:
-        """The child's first flip along it from its origin: the next of the cascade."""
+    A flip of a branch of period p belongs to the branch of period 2p it was switched to,
+    or, for the far end of a "bubble", to the branch that came back to it (`links`:
+    (branch number, parent number, flip)).  The next flip of the line is the one of that
+    branch nearest to it along the branch."""
+    by_number = {b.number: b for b in branches}
+    child_of = {}
+    for b in branches:
+        if b.origin is not None:
+            child_of[(b.parent, id(b.origin))] = b
+    for number, parent, flip in links:
+        child_of.setdefault((parent, id(flip)), by_number[number])
+
+    def successor(child: Branch, flip: Event) -> Event | None:
         flips = [e for e in child.curve.events if e.type == "PD"]
         if not flips:
             return None
         V, amp = child.curve.V, child.curve.amplitude
         scale_V, scale_a = max(float(np.ptp(V)), 1e-12), max(float(np.ptp(amp)), 1e-12)
-        start = int(np.argmin(np.hypot((V - child.origin.V) / scale_V, (amp - child.origin.amplitude) / scale_a)))
+        start = int(np.argmin(np.hypot((V - flip.V) / scale_V, (amp - flip.amplitude) / scale_a)))
         steps = np.r_[0.0, np.cumsum(np.hypot(np.diff(V) / scale_V, np.diff(amp) / scale_a))]
         return min(flips, key=lambda e: abs(steps[e.index] - steps[start]))
 
     def paths(branch: Branch, flip: Event, trail):
         trail = trail + [(branch.period, flip.V)]
-        spawned = [c for c in children.get(branch.number, []) if c.origin is flip]
-        nexts = [(child, successor(child)) for child in spawned]
-        nexts = [(c, e) for c, e in nexts if e is not None]
-        if not nexts:
+        child = child_of.get((branch.number, id(flip)))
+        nxt = successor(child, flip) if child is not None else None
+        if nxt is None:
             yield trail
-        for child, e in nexts:
-            yield from paths(child, e, trail)
+        else:
+            yield from paths(child, nxt, trail)
 
     out = []
     root = branches[0]
@@ -337,7 +344,7 @@ def write_cascade_outputs(branches: list[Branch], sequences: list[Sequence], lin
          "from_flip_V": None if b.origin is None else b.origin.V, "points": int(len(b.curve.V)),
          "V_range": [float(np.min(b.curve.V)), float(np.max(b.curve.V))], "dir": os.path.relpath(b.out, out),
          "second_way_kept": b.both_ways} for b in branches],
-        "links": [{"branch": n, "flip_V": v} for n, v in links],
+        "links": [{"branch": n, "parent": p, "flip_V": f.V} for n, p, f in links],
         "sequences": [{"periods": list(s.periods), "V": list(s.V), "feigenbaum_ratios": list(s.deltas),
                        "delta_used": s.delta_used, "V_accumulation": s.V_accumulation} for s in sequences],
         "feigenbaum_delta": FEIGENBAUM_DELTA, "cost": cost or {}}
