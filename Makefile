@@ -139,7 +139,7 @@ slider_crank: venv auto
 ## experiment: the M = 9.2 apparatus of section 4.1.2 in rpm and inches (Fig. 6).
 EXPERIMENT_OUT ?= results/experiment
 experiment: venv auto
-	$(PY) -m flexmech_auto experiment --out $(EXPERIMENT_OUT)
+	$(PY) -m flexmech_auto experiment --cascade-levels 3 --out $(EXPERIMENT_OUT)
 
 ## boundaries: the R1-V instability zones of the slider-crank, M = 2 (Fig. 5).
 boundaries: venv auto

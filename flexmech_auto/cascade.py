@@ -90,6 +90,13 @@ class Sequence:
     V_accumulation: float
     delta_used: float
 
+    @property
+    def converging(self) -> bool:
+        """A cascade proper: three flips or more, moving one way in V, each gap shorter
+        than the one before (every ratio > 1; Feigenbaum's limit is 4.669)."""
+        steps = np.diff(self.V)
+        return len(self.V) >= 3 and bool(np.all(steps > 0) or np.all(steps < 0)) and all(d > 1 for d in self.deltas)
+
 
 @dataclass(frozen=True)
 class Cascade:

@@ -311,6 +311,8 @@ def _experiment_cascade(cases, out: Path, levels: int, install, workers) -> str:
     (cascade_1in_rpm.png, the paper's 780 rpm marked) and a paragraph for the table."""
     from .cascade import compute_cascade
     from .physical import INCH, PAPER_MU1, paper_experiment_rig
+    import numpy as np
+
     from .plotting import plot_cascade
 
     rig = paper_experiment_rig()
@@ -339,7 +341,32 @@ def _experiment_cascade(cases, out: Path, levels: int, install, workers) -> str:
         lines.append(f"- successive flips, periods {'-'.join(str(p) for p in seq.periods)}: "
                      + ", ".join(f"{r:.1f}" for r in rpm) + " rpm; Feigenbaum ratios "
                      + (", ".join(f"{d:.3g}" for d in seq.deltas) or "(one pair: 4.669 assumed)")
-                     + f"; accumulation estimated at {rig.rpm_from_V(seq.V_accumulation):.1f} rpm")
+                     + (f"; a converging cascade, accumulating near {rig.rpm_from_V(seq.V_accumulation):.1f} rpm"
+                        if seq.converging else "; not a converging cascade (the flips do not close in on one speed)"))
+    cascades = [seq for seq in result.sequences if seq.converging]
+    lines.append("")
+    if cascades:
+        for seq in cascades:
+            at = rig.rpm_from_V(seq.V_accumulation)
+            below = [e for e in result.branches[0].curve.events if e.type == "PD" and e.V < seq.V_accumulation]
+            text = (f"What this says of the paper's sentence: the computed period-doubling cascade closes in on "
+                    f"{at:.0f} rpm ({(at - 780.0) / 780.0:+.1%} from the paper's 780), its flips following one "
+                    f"another from {rig.rpm_from_V(seq.V[0]):.0f} rpm as the speed comes down.")
+            for e in below:
+                born = next((b for b in result.branches if b.origin is e), None)
+                near = None
+                if born is not None and len(born.curve.V):
+                    k = int(np.argmin(np.abs(born.curve.V - e.V)))
+                    near = bool(born.curve.stable[k])
+                text += (f" Run up in speed from below, the period-1 orbit loses stability first at its flip at "
+                         f"{rig.rpm_from_V(e.V):.1f} rpm, below the cascade"
+                         + ("" if near is None else ", where the period-2 orbit born is "
+                            + ("stable (a supercritical flip)." if near else "unstable (a subcritical flip: no "
+                               "stable period-2 orbit takes over there)."))
+                         )
+            lines.append(text)
+    else:
+        lines.append("What this says of the paper's sentence: no converging cascade was found in this window.")
     return "\n".join(lines) + "\n"
 
 

@@ -228,7 +228,7 @@ def plot_cascade(branches, path: Path, title: str, x_scale: float = 1.0, y_scale
     draw_cascade(ax, branches, x_scale, y_scale)
     for x, text in marks:
         ax.axvline(x, color="0.4", lw=0.8, ls=":")
-        ax.text(x, 0.98, f" {text}", transform=ax.get_xaxis_transform(), va="top", fontsize=7, color="0.3")
+        ax.text(x, 0.02, f" {text}", transform=ax.get_xaxis_transform(), va="bottom", fontsize=7, color="0.3")
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     ax.set_title(title)
