@@ -1,13 +1,6 @@
 """Period-doubling cascades: the period-1 curve, the branches born at its flips, theirs,
 down to period 2^levels (paper section 4.1.2: "a period doubling cascade near 780 rpm").
 
-Work in progress (issue 11), not yet part of the command or the API: on the paper's
-M = 9.2, R1 = 0.087 case it finds branches of period 2 and 4 that fold and return to
-their parents, but some of their period-4 stretches show a fold and a flip located at
-one and the same speed (V = 0.3395, 0.4123, 0.4176), after long chains of re-runs; that
-is not understood yet, and no result of this module is checked against an independent
-computation (monodromy matrices over 2^k turns, time integration) so far.
-
 At every confirmed period doubling (PD) of a branch of period p crank turns, AUTO
 switches to the period-doubled branch (ISW = -1 at the PD label, IPS = 2; AUTO doubles
 PERIOD) and continues it both ways.  Each branch goes through the same bookkeeping as a
@@ -23,7 +16,12 @@ For each sequence of successive flips V_1 (period 1 -> 2), V_2 (2 -> 4), ..., th
 Feigenbaum ratios delta_k = (V_k - V_{k-1}) / (V_{k+1} - V_k) and the accumulation speed
 V_inf = V_n + (V_n - V_{n-1}) / (delta - 1) (with the last measured delta, or Feigenbaum's
 4.669 when one ratio cannot be formed) estimate where the periodic orbits give way to
-chaos.
+chaos; a line whose flips close in on one speed is a cascade proper (`Sequence.converging`).
+
+On strongly unstable branches (multipliers in the hundreds) a fold is often followed,
+within one step and at the same speed to 1e-6, by a flip: past the fold the pair of real
+multipliers (+1 and 0.42 at the fold) meets inside the circle, turns complex, and splits
+again on the negative axis, one of them leaving through -1.  Both are located and kept.
 """
 
 from __future__ import annotations
