@@ -53,10 +53,17 @@ MAX_NTST = 320
 RETURN_TOL = 1e-3
 # The sweeps' largest step in V: the default's 0.01, or a 40th of a narrow window.
 STEPS_PER_WINDOW = 40
-# The first points of a branch are its parent's orbit doubled: the return is looked for after them.
-RETURN_SKIP = 3
+# Points of a branch's start not looked at for its return (its own flip is left out of
+# that test, and a period-4 bubble of M = 2, R1 = 0.04 returns after three points).
+RETURN_SKIP = 0
 # Steps of one branch run (it may also end at the sweep's stops).
 BRANCH_NMX = 1500
+# Newton iterations with a fresh Jacobian on the doubled branches (AUTO's NWTN; its ITNW
+# is 7): AUTO's Floquet multipliers come from the last Jacobian it built, and with the
+# default NWTN = 3 a step that needs 5 or 6 iterations leaves them off by up to 2.6e-2
+# on the period-4 bubble of M = 2, R1 = 0.04 (tests/test_cascade_slider_crank.py);
+# with a fresh one each time they match scipy's monodromy to 4e-5, at the same cost.
+NEWTON_FULL = 7
 
 
 @dataclass(frozen=True)
@@ -66,7 +73,8 @@ class Branch:
     `number` 0 is the period-1 curve; `parent` the number of the branch whose flip
     `origin` (an Event of the parent) it was switched from; `curve` its points, events
     (confirmed, with counts) and AUTO's raw files; `out` its directory; `both_ways`
-    whether the second way from the flip found orbits the first had not."""
+    whether the second way from the flip found orbits the first had not; `ends_at` the
+    parent's flips where it came back to its parent and was cut."""
 
     number: int
     period: int
@@ -75,6 +83,7 @@ class Branch:
     curve: ResonanceCurve
     out: Path
     both_ways: bool = False
+    ends_at: tuple = ()          # the parent's flips the branch came back to (a bubble's far end)
 
 
 @dataclass(frozen=True)
@@ -124,15 +133,16 @@ def _near(curve: ResonanceCurve, V: float, amplitude: float, amp_scale: float, t
     return int(hit[0]) if len(hit) else None
 
 
-def _returns(run: ResonanceCurve, flips: list[Event], amp_scale: float, skip: int) -> int | None:
-    """The first point (after the first `skip`) from which the branch meets a flip of its
-    parent: the branch has come back to its parent there."""
+def _returns(run: ResonanceCurve, flips: list[Event], amp_scale: float, skip: int) -> tuple[int, Event] | None:
+    """The last point (after the first `skip`) before the branch meets a flip of its
+    parent: the branch has come back to its parent there, and beyond it AUTO runs on
+    along the parent's orbits, doubled."""
     hits = []
     for e in flips:
         k = _near(slice_run(run, skip, len(run.V)), e.V, e.amplitude, amp_scale, RETURN_TOL)
         if k is not None:
-            hits.append(skip + k + 1)
-    return min(hits) if hits else None
+            hits.append((skip + k, e))       # the step's start: its end is the parent's orbit again
+    return min(hits, key=lambda h: h[0]) if hits else None
 
 
 def _switch(model, params, parent: Branch, flip: Event, sign: int, tag: str, raw: Path, c_base, say, ledger,
@@ -155,11 +165,13 @@ def _switch(model, params, parent: Branch, flip: Event, sign: int, tag: str, raw
     # its own flip left out: near it the branch is still its parent's orbit, doubled
     parent_flips = [e for e in parent.curve.events if e.type == "PD" and e is not flip]
     back = _returns(run, parent_flips, amp_scale, skip=RETURN_SKIP)
+    returned = None
     if back is not None:
-        say(f"[{model.name}]   {tag} returns to its parent at the flip near V = {run.V[back]:.6g}: cut there")
-        run = slice_run(run, 0, back + 1)
+        k, returned = back
+        say(f"[{model.name}]   {tag} returns to its parent at the flip at V = {returned.V:.6g}: cut there")
+        run = slice_run(run, 0, k + 1)
     settled, names = _settle_sweep(model, params, run, r, c.with_(ISW=1), raw, say, ledger, None, 1, workers)
-    return settled, names
+    return settled, names, returned
 
 
 def _merge_ways(first: ResonanceCurve, second: ResonanceCurve | None, amp_scale):
@@ -189,7 +201,7 @@ def doubled_branch(model, params: dict, parent: Branch, flip: Event, number: int
     V_scale, amp_scale = V_max - V_min, amp_max
     dsmax = min(0.01, (V_max - V_min) / STEPS_PER_WINDOW)
     c_base = sweep_constants(model.layout, entry.continuation, V_min, V_max, amp_max, irs=flip.label).with_(
-        NTST=_ntst(period), NMX=BRANCH_NMX, DSMAX=dsmax, DS=dsmax)
+        NTST=_ntst(period), NMX=BRANCH_NMX, DSMAX=dsmax, DS=dsmax, NWTN=NEWTON_FULL)
     own = Ledger()       # each branch has its own budget of re-runs
 
     def way(arg):
@@ -218,7 +230,8 @@ def doubled_branch(model, params: dict, parent: Branch, flip: Event, number: int
     write_curve_outputs(curve, where, continuation=entry.continuation, amplitude=model.layout.amplitude_name,
                         origin=entry.spec.origin, request={"period": period, "parent": parent.number, "flip_V": flip.V},
                         cost={"auto_runs": own.runs, "reruns": own.reruns, "auto_seconds": own.seconds})
-    return Branch(number, period, parent.number, flip, curve, where, both), own.runs
+    ends = tuple(w[2] for w in ways if w and w[2] is not None)
+    return Branch(number, period, parent.number, flip, curve, where, both, ends), own.runs
 
 
 def compute_cascade(name: str, values: dict, V_min: float, V_max: float, out: str | os.PathLike, *,
@@ -256,7 +269,8 @@ def compute_cascade(name: str, values: dict, V_min: float, V_max: float, out: st
         if period > 2 ** levels:
             continue
         known = next((b for b in branches if b.period == period
-                      and _near(b.curve, flip.V, flip.amplitude, amp_scale, RETURN_TOL) is not None), None)
+                      and (any(flip is e for e in b.ends_at)
+                           or _near(b.curve, flip.V, flip.amplitude, amp_scale, RETURN_TOL) is not None)), None)
         if known is not None:
             say(f"[{name}] the flip at V = {flip.V:.6g} (period {parent.period}) lies on branch {known.number}: "
                 f"not continued again")

@@ -84,9 +84,9 @@ def _cmd_generate(args: argparse.Namespace) -> int:
 
 
 def _plotting_ahead() -> threading.Thread:
-    """Import matplotlib and warm its fonts in a thread, while AUTO runs: a third of a
-    second of a warm `flexmech curve` that the user no longer waits for (bench/README.md).
-    Join it before plotting."""
+    """Import matplotlib and warm its fonts in a thread, while AUTO runs: about 0.2 s of a
+    warm `flexmech curve` that the user no longer waits for (bench/README.md, "Changes and
+    what they saved").  Join it before plotting."""
     def warm():
         try:
             from .plotting import warm_up
@@ -555,7 +555,7 @@ def command() -> int:
 
     Every result is written (atomically) by then.  Freezing the heap spares the
     interpreter's final garbage collection over matplotlib's objects: 0.07 s of a 0.8 s
-    `flexmech curve` (bench/README.md)."""
+    `flexmech curve` (bench/README.md, "Changes and what they saved")."""
     code = main()
     sys.stdout.flush()
     gc.freeze()

@@ -80,8 +80,8 @@ def warm_up() -> None:
 
 def fixed_margins(fig, title: str) -> None:
     """Margins for a 7.5 in wide figure with one axes, its axis labels and `title`: the
-    figure is then drawn once, where ``bbox_inches="tight"`` draws it twice (a warm
-    `flexmech curve` spent a seventh of its time on that; bench/README.md)."""
+    figure is then drawn once, where ``bbox_inches="tight"`` draws it twice (0.15 against
+    0.08 s for a curve's PNG; bench/README.md, "Changes and what they saved")."""
     lines = title.count("\n") + 1
     height = fig.get_figheight()
     fig.subplots_adjust(left=0.095, right=0.975, bottom=0.5 / height, top=1 - (0.25 + 0.2 * lines) / height)

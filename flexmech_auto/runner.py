@@ -324,8 +324,9 @@ class _ExitWaiter:
     """Waits for an AUTO process to exit, up to a number of seconds at a time.
 
     On Linux it polls a pidfd, which wakes the moment AUTO exits.  ``Popen.wait(timeout)``
-    instead sleeps in steps growing to 50 ms, so that a 0.2 s AUTO run often cost a
-    quarter more than it ran (bench/README.md); it remains the fallback elsewhere."""
+    instead sleeps in steps growing to 50 ms, so that it may see a run's end up to 50 ms
+    late (bench/README.md, "Changes and what they saved"); it remains the fallback
+    elsewhere."""
 
     def __init__(self, proc: subprocess.Popen):
         self.proc = proc

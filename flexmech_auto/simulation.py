@@ -32,7 +32,7 @@ each mesh interval).  AUTO's orbit starts at crank angle 0 only where STPNT put 
 along a continuation, and a branch switch at a flip starts wherever the flip's orbit
 was.  Measured at t = 0: 4e-6 .. 0.018 rad along the M = 2, R1 = 0.04 curve, 0.19 rad on
 its period-2 branch, 0.04 .. 0.05 rad for M = 9.2, R1 = 0.087; the first mesh point
-would be off by that times |gamma'|, ~3e-3, against the 1e-6 asked for.  So the point
+would be off by that times ``|gamma'|``, ~3e-3, against the 1e-6 asked for.  So the point
 is located by the oscillator's angle, not taken as the first mesh point.
 
 Plain data and files: no plotting here (`plotting_time` draws ``bifurcation.png``).
@@ -201,7 +201,7 @@ class AutoOrbit:
 
     @property
     def max_multiplier(self) -> float | None:
-        """The largest |non-trivial multiplier| (None without multipliers)."""
+        """The largest modulus of a non-trivial multiplier (None without multipliers)."""
         m = stability.nontrivial(self.multipliers)
         return float(np.max(np.abs(m))) if m.size else None
 
@@ -236,7 +236,7 @@ class Simulation:
 
 def period_of(points: np.ndarray, tol: float = PERIOD_TOL, max_period: int = MAX_PERIOD,
               window: int = PERIOD_WINDOW) -> int:
-    """The smallest p <= max_period with max |P[k + p] - P[k]| <= tol over the last
+    """The smallest p <= max_period with ``max |P[k + p] - P[k]| <= tol`` over the last
     `window` points (0 when there is none, or when the points are not finite)."""
     pts = np.asarray(points, float)
     if not np.all(np.isfinite(pts)):
@@ -260,7 +260,7 @@ def set_distance(a: np.ndarray, b: np.ndarray) -> float:
 def jumps(sweep: Sweep, factor: float = 5.0, floor: float = 0.05) -> list[tuple[float, float]]:
     """The jumps of a sweep: consecutive speeds (V_k, V_k+1) whose attractors' centroids
     (the mean of `Sweep.attractor`) lie farther apart (max norm) than `factor` times the
-    median such step and than `floor` times the largest |point| of the sweep, and than
+    median such step and than `floor` times the largest ``|point|`` of the sweep, and than
     the steps either side: a change of branch, not the drift along one.  A flip moves the centroid continuously (the two
     points of the new orbit split either side of the old one), so it is no jump.  In
     sweep order."""

@@ -30,16 +30,16 @@ The issue's checks, each against something the cascade did not compute itself:
   than that tolerance -- in its orbits' Poincare points at one speed;
 * and `feigenbaum_sequences` on synthetic branches (no AUTO).
 
-Two checks fail because of flexmech_auto (xfail, strict: they pass once it is fixed):
+Two checks found faults in flexmech_auto/cascade.py, since fixed there:
 
-* the multipliers the cascade keeps for its doubled branches: AUTO's, written where a
-  step's Newton needed more than NWTN = 3 iterations, are those of the Jacobian of the
+* the multipliers the cascade kept for its doubled branches: AUTO's, written where a
+  step's Newton needed more than NWTN = 3 iterations, were those of the Jacobian of the
   3rd iteration (the chord iterations after it do not refactor it): up to 2.6e-2 off on
-  the bubble, 1.9e-4 at one point of branch 1; AUTO restarted at the same orbits, or
-  the same run with NWTN = ITNW, agrees with scipy to 3.9e-5;
-* the bubble from its other end keeps, as its last point, the first point past its
+  the bubble, 1.9e-4 at one point of branch 1; the branches now run with NWTN = ITNW;
+* the bubble from its other end kept, as its last point, the first point past its
   return: branch 1's period-2 orbit run twice (V = 1.1446479, below the flip 1.146947
-  where the bubble ends).
+  where the bubble ends); a branch is now cut at the start of the step that passes the
+  flip.
 
 Multipliers, normalised the same way in every comparison: AUTO's fort.9 holds NDIM = 4
 of them for the extended system (gamma, gamma', and the drive's oscillator x_s, y_c):
@@ -197,7 +197,9 @@ def _replay(model, func, parent: Branch, b: Branch, where: Path) -> list[dict]:
         assert match, f"branch {b.number}: point {k} (V = {b.curve.V[k]}) not found again"
         s, m = match[0]
         stored = np.asarray(b.curve.multipliers[k], complex)
-        assert np.array_equal(m, stored), (b.number, k, m, stored)      # the same run: the same numbers
+        # the same run: the same numbers, to the 1e-6 that full Newton's last iterations
+        # still move them between a run that labels every step and one that does not
+        assert np.allclose(m, stored, rtol=0, atol=1e-6), (b.number, k, m, stored)
         M, strobe = orbit_monodromy(func, s, n, b.period)
         points.append(dict(V=float(b.curve.V[k]), stored=stored, counts=b.curve.counts[k],
                            scipy=np.linalg.eigvals(M), closed=float(np.max(np.abs(strobe[-1] - strobe[0]))),
@@ -456,11 +458,6 @@ def test_slider_crank_cascade_counts_equal_scipy_monodromy_at_every_point(cascad
 
 
 @auto_test
-@pytest.mark.xfail(strict=True, reason=(
-    "flexmech_auto/cascade.py: AUTO's multipliers on the doubled branches are those of a stale Jacobian where a "
-    "step's Newton took more than NWTN = 3 iterations (the chord iterations reuse the 3rd Jacobian, FLOWKM factors "
-    "that one): up to 2.6e-2 off scipy on every point of the period-4 bubble, 1.9e-4 at V = 1.08464 on the "
-    "period-2 branch; with NWTN = ITNW in doubled_branch's constants they agree to 3.9e-5 (test above)"))
 def test_slider_crank_cascade_stores_multipliers_equal_to_scipy_monodromy(cascade, replay):
     """The multipliers the cascade keeps at every point of the period-2 and period-4
     branches (AUTO's fort.9 of its own runs) against scipy over 2 and 4 turns, to the
@@ -543,11 +540,13 @@ def test_slider_crank_flips_of_doubled_branches_cross_minus_one_in_scipy_monodro
 # -- the period-4 bubble from both ends ---------------------------------------------
 
 def _with_origin(b: Branch):
-    """The branch's points in (V / V_SCALE, amplitude / AMP_SCALE), its origin first: the
-    cascade drops the parent's doubled orbit from a branch (its multipliers are the
-    parent's squared), but the branch starts there."""
-    V = np.r_[b.origin.V, b.curve.V] / V_SCALE
-    amp = np.r_[b.origin.amplitude, b.curve.amplitude] / AMP_SCALE
+    """The branch's points in (V / V_SCALE, amplitude / AMP_SCALE), its origin first and
+    the flip it came back to last: the cascade drops the parent's doubled orbit from
+    both ends of a branch (there the multipliers are the parent's squared), but the
+    branch runs from the one flip to the other."""
+    ends = list(b.ends_at)
+    V = np.r_[b.origin.V, b.curve.V, [e.V for e in ends]] / V_SCALE
+    amp = np.r_[b.origin.amplitude, b.curve.amplitude, [e.amplitude for e in ends]] / AMP_SCALE
     return V, amp
 
 
@@ -563,14 +562,15 @@ def _set_distance(p, q) -> float:
     return min(float(np.max(np.abs(np.roll(p, k, axis=0) - q))) for k in range(len(p)))
 
 
-def _continue_to(model, branch: Branch, run: str, solution, V_target: float, where: Path, tag: str):
-    """AUTO from a labelled orbit of `branch`, back along it (DS < 0: towards the
-    branch's origin), with the branch's own constants, stopped at V = V_target (UZSTOP);
-    the orbit there."""
+def _continue_to(model, branch: Branch, run: str, solution, V_target: float, where: Path, tag: str,
+                 solutions: Path | None = None):
+    """AUTO from a labelled orbit of `branch` (in the s-file `solutions`, default the
+    branch's own of `run`), back along it (DS < 0: towards the branch's origin), with the
+    branch's own constants, stopped at V = V_target (UZSTOP); the orbit there."""
     c = read_constants(branch.out / "raw" / f"c.in.{run}")
     c = c.replace(IRS=solution.label, ISW=1, DS=-abs(c["DS"]), NMX=200, NPR=1000, UZSTOP={"V": [V_target]})
     r = run_auto(model.executable, write_constants(c, where / f"c.in.{tag}"), where, tag,
-                 restart=Path(branch.curve.raw[f"s.{run}"]))
+                 restart=Path(solutions) if solutions is not None else Path(branch.curve.raw[f"s.{run}"]))
     end = read_fort8(r.s)[-1]
     # AUTO locates the stop to its EPSS = 1e-6 (measured 1.4e-7: the orbit there moves by
     # 1e-7, within POINCARE_TOL)
@@ -586,14 +586,14 @@ def test_slider_crank_period_4_bubble_is_the_same_from_both_ends(cascade, other_
     assert b.period == 4 and b.parent == b1.number
     starts = sorted((a.origin.V, b.origin.V))
     assert [round(v, 4) for v in starts] == [1.1469, 1.1846]
-    # each ends where the other starts: its last step passes the other's flip of branch 1
-    # (the cascade's return: RETURN_TOL, V as it is and the amplitude over amp_max)
+    # each ends where the other starts: it came back to branch 1 at the other's flip, and
+    # its last orbit (the start of the step that passed the flip) lies within a step
+    # (DSMAX 0.01 in V) of it
     for x, y in ((a, b), (b, a)):
-        last = polyline_distance(x.curve.V[-2:], x.curve.amplitude[-2:] / AMP_SCALE,
-                                 np.array([y.origin.V, y.origin.amplitude / AMP_SCALE]))
-        assert last <= RETURN_TOL, (x.number, x.curve.V[-2:], y.origin.V, last)
+        assert any(e is y.origin for e in x.ends_at), (x.number, [e.V for e in x.ends_at], y.origin.V)
+        assert abs(x.curve.V[-1] - y.origin.V) <= 0.01 + 1e-9, (x.number, x.curve.V[-1], y.origin.V)
     # every point of each within SAME_BRANCH_TOL of the other (passes_through's measure)
-    worst = (0.0, None)
+    worst = (0.0, ())
     for x, y in ((a, b), (b, a)):
         yV, yA = _with_origin(y)
         for p in zip(*_with_origin(x)):
@@ -607,14 +607,30 @@ def test_slider_crank_period_4_bubble_is_the_same_from_both_ends(cascade, other_
     # SAME_BRANCH_TOL * amp_max = 1e-3), so compare Poincare points at one speed: a
     # labelled orbit of each, and AUTO continued along the other to that speed
     n = model.layout.ndim - 2
-    [(run_a, sa), *_] = solutions_on_curve(model, a)
-    [(run_b, sb), *_] = solutions_on_curve(model, b)
     where = work / "both_ends"
     where.mkdir()
+
+    def labelled(x):
+        """A labelled orbit of x's curve: AUTO's own, or (a bubble of a few steps has
+        none) its first run again with a label at every step."""
+        found = solutions_on_curve(model, x)
+        if found:
+            return (*found[0], None)
+        again = _rerun(model, b1, x, "switch.fw", where / f"labelled_{x.number}", NPR=1, NMX=len(x.curve.V) + 2)
+        for sol, _ in again:
+            V, amp = sol.par[slot(model, "V")], sol.par[slot(model, model.layout.amplitude_name)]
+            if np.any((np.abs(x.curve.V - V) <= 1e-9) & (np.abs(x.curve.amplitude - amp) <= 1e-9)):
+                return "switch.fw", sol, where / f"labelled_{x.number}" / "s.switch.fw"
+        raise AssertionError(f"branch {x.number}: no orbit of its curve found again")
+
+    run_a, sa, file_a = labelled(a)
+    run_b, sb, file_b = labelled(b)
     gaps = []
-    for (x, run_x, sx), (y, run_y, sy) in (((a, run_a, sa), (b, run_b, sb)), ((b, run_b, sb), (a, run_a, sa))):
+    for (x, run_x, sx, fx), (y, run_y, sy, fy) in (((a, run_a, sa, file_a), (b, run_b, sb, file_b)),
+                                                    ((b, run_b, sb, file_b), (a, run_a, sa, file_a))):
         # x's orbit at y's labelled speed, continued along x
-        there = _continue_to(model, x, run_x, sx, float(sy.par[slot(model, "V")]), where, f"{x.number}_to_{y.number}")
+        there = _continue_to(model, x, run_x, sx, float(sy.par[slot(model, "V")]), where, f"{x.number}_to_{y.number}",
+                             solutions=fx)
         px, py = _poincare(func, there, n, 4), _poincare(func, sy, n, 4)
         gap = _set_distance(px, py)
         split = float(np.max(np.abs(py[0] - py[2])))       # a period-2 orbit would have py[0] == py[2]
@@ -626,11 +642,6 @@ def test_slider_crank_period_4_bubble_is_the_same_from_both_ends(cascade, other_
 
 
 @auto_test
-@pytest.mark.xfail(strict=True, reason=(
-    "flexmech_auto/cascade.py (_returns, _switch): a branch is cut at the end of the step that passes its "
-    "parent's flip, so it keeps the first point past its return: from the flip at V = 1.184604 the bubble's last "
-    "point, V = 1.1446479, is branch 1's period-2 orbit at a speed where no period-4 orbit exists, run twice (its "
-    "Poincare points repeat after 2 turns)"))
 def test_slider_crank_period_4_bubble_from_its_other_end_has_only_period_4_orbits(other_end, other_end_replay):
     """Every point of the bubble computed from branch 1's flip at 1.184604 is an orbit of
     4 crank turns: scipy from AUTO's t = 0 state closes after 4 turns, not after 2 (as
