@@ -113,8 +113,16 @@ def plot_resonance_curves(curves: list[ResonanceCurve], path: Path, title: str, 
         ax.axhline(beam_limit, color="0.6", lw=0.8, ls=":")
         ax.text(ax.get_xlim()[0], beam_limit, " beam-theory limit (paper: amplitudes > 0.15)", va="bottom",
                 fontsize=7, color="0.4")
-    ax.set_xlabel("non-dimensional crank speed V  (crank speed / first natural frequency)")
-    ax.set_ylabel(AMPLITUDE_LABEL)
+    return _finish_amplitude_figure(fig, ax, path, title,
+                                    "non-dimensional crank speed V  (crank speed / first natural frequency)",
+                                    AMPLITUDE_LABEL)
+
+
+def _finish_amplitude_figure(fig, ax, path: Path, title: str, xlabel: str, ylabel: str) -> Path:
+    """Labels, title, amplitudes from 0, grid and legend of an amplitude-against-speed
+    figure, laid out with `fixed_margins` and written to `path`."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
     ax.set_title(title)
     ax.set_ylim(bottom=0)
     ax.grid(alpha=0.3)
@@ -229,14 +237,7 @@ def plot_cascade(branches, path: Path, title: str, x_scale: float = 1.0, y_scale
     for x, text in marks:
         ax.axvline(x, color="0.4", lw=0.8, ls=":")
         ax.text(x, 0.02, f" {text}", transform=ax.get_xaxis_transform(), va="bottom", fontsize=7, color="0.3")
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel(ylabel)
-    ax.set_title(title)
-    ax.set_ylim(bottom=0)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, loc="upper right")
-    fixed_margins(fig, title)
-    return save_figure(fig, path, tight=False)
+    return _finish_amplitude_figure(fig, ax, path, title, xlabel, ylabel)
 
 
 def plot_experiment(cases, rig, path: Path, title: str) -> Path:
