@@ -29,9 +29,9 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from .analysis.boundaries import BoundaryPoint, Locus, unstable_zones
+from .analysis.boundaries import BoundaryPoint, Locus
 from .analysis.resonance import Event, RejectedLabel, ResonanceCurve, Unresolved
-from .analysis.zones import Band, follow_zones
+from .analysis.zones import Band, map_bands
 from .codegen.catalog import catalog_entry, model_name
 from .pipeline import (DEFAULT_AMP_MAX, DEFAULT_BOUNDARY_SEEDS, Boundaries, compute_boundaries, compute_curve,
                        crank_length_grid, seed_crank_lengths)
@@ -299,9 +299,7 @@ def boundaries(model: str, *, R1: tuple[float, float] = (0.01, 0.25), V_min: flo
     finally:
         if tmp is not None:
             tmp.cleanup()
-    zones = [z for c in result.curves for z in unstable_zones(c)]
-    bands = follow_zones(zones, result.loci, (lo, hi), (V_min, V_max),
-                         [float(c.parameters["R1"]) for c in result.curves])
+    bands = map_bands(result.curves, result.loci, (lo, hi), (V_min, V_max))
     dirs = {float(case.R1): case.out for case in result.cases}
     curves = [Curve(c, dirs.get(float(c.parameters["R1"]))) if tmp is None else Curve(replace(c, raw={}))
               for c in result.curves]

@@ -38,7 +38,7 @@ import numpy as np
 from .analysis.resonance import Event, ResonanceCurve, slice_run
 from .atomic import write_text_atomic
 from .codegen.constants import sweep_constants
-from .pipeline import (DEFAULT_AMP_MAX, _progress_default, _settle_sweep, _within_stops, compute_curve, load_curve,
+from .pipeline import (DEFAULT_AMP_MAX, _progress_default, _settle_sweep, _within_stops, compute_curve,
                        prepare_model, write_curve_outputs)
 from .relocation import Ledger, read_run, write_constants
 from .runner import AutoError, AutoInstall, run_auto
@@ -113,6 +113,11 @@ class Cascade:
     links: list = field(default_factory=list)
 
 
+def _dsmax(V_min: float, V_max: float) -> float:
+    """The sweeps' largest step in V: the pipeline's 0.01, or STEPS_PER_WINDOW of a narrow window."""
+    return min(0.01, (V_max - V_min) / STEPS_PER_WINDOW)
+
+
 def _ntst(period: int) -> int:
     return min(NTST_PER_TURN * period, MAX_NTST)
 
@@ -146,7 +151,7 @@ def _returns(run: ResonanceCurve, flips: list[Event], amp_scale: float, skip: in
 
 
 def _switch(model, params, parent: Branch, flip: Event, sign: int, tag: str, raw: Path, c_base, say, ledger,
-            workers, V_scale, amp_scale):
+            workers, amp_scale):
     """One way from the flip: AUTO's switch to the doubled branch, cut where it returns
     to its parent, then settled like a sweep.  Returns (run, run names) or None."""
     restart = Path(parent.curve.raw[f"s.{flip.source}"])
@@ -198,8 +203,8 @@ def doubled_branch(model, params: dict, parent: Branch, flip: Event, number: int
     period = 2 * parent.period
     raw = where / "raw"
     raw.mkdir(parents=True, exist_ok=True)
-    V_scale, amp_scale = V_max - V_min, amp_max
-    dsmax = min(0.01, (V_max - V_min) / STEPS_PER_WINDOW)
+    amp_scale = amp_max
+    dsmax = _dsmax(V_min, V_max)
     c_base = sweep_constants(model.layout, entry.continuation, V_min, V_max, amp_max, irs=flip.label).with_(
         NTST=_ntst(period), NMX=BRANCH_NMX, DSMAX=dsmax, DS=dsmax, NWTN=NEWTON_FULL)
     own = Ledger()       # each branch has its own budget of re-runs
@@ -207,8 +212,7 @@ def doubled_branch(model, params: dict, parent: Branch, flip: Event, number: int
     def way(arg):
         sign, tag = arg
         try:
-            return _switch(model, params, parent, flip, sign, f"switch.{tag}", raw, c_base, say, own, 1,
-                           V_scale, amp_scale)
+            return _switch(model, params, parent, flip, sign, f"switch.{tag}", raw, c_base, say, own, 1, amp_scale)
         except AutoError as err:
             say(f"[{model.name}]   branch {number} {tag}: AUTO failed: {str(err).splitlines()[0]}")
             return None
@@ -252,14 +256,13 @@ def compute_cascade(name: str, values: dict, V_min: float, V_max: float, out: st
     wall = time.perf_counter()
     out = Path(out)
     install = install or AutoInstall.locate()
-    dsmax = min(0.01, (V_max - V_min) / STEPS_PER_WINDOW)
+    dsmax = _dsmax(V_min, V_max)
     base = compute_curve(name, values, V_min, V_max, out / "period1", amp_max=amp_max, install=install,
                          progress=progress, workers=workers,
                          sweep_overrides={"DSMAX": dsmax, "DS": dsmax} if dsmax < 0.01 else None)
-    base = load_curve(out / "period1")      # raw paths as written
     model = prepare_model(name, install)
     params = model.parameters.validate(dict(values))
-    V_scale, amp_scale = V_max - V_min, amp_max
+    amp_scale = amp_max
     branches = [Branch(0, 1, None, None, base, out / "period1")]
     queue = [(branches[0], e) for e in base.events if e.type == "PD"]
     links, runs = [], 0

@@ -145,14 +145,6 @@ def _parse_range(text: str) -> tuple[float, float]:
     return nums[0], nums[1]
 
 
-def _boundary_bands(result, R1_range, V_range):
-    from .analysis.boundaries import unstable_zones
-    from .analysis.zones import follow_zones
-
-    zones = [z for c in result.curves for z in unstable_zones(c)]
-    return follow_zones(zones, result.loci, R1_range, V_range, [float(c.parameters["R1"]) for c in result.curves])
-
-
 def _cmd_boundaries(args: argparse.Namespace) -> int:
     from .api import boundaries as compute
 
@@ -372,6 +364,7 @@ def _experiment_cascade(cases, out: Path, levels: int, install, workers) -> str:
 
 def _cmd_four_bar_study(args: argparse.Namespace) -> int:
     """Paper section 4.2: Fig. 8 (R1 = 0.04, 0.08), Fig. 9 (R1-V boundaries), Fig. 10 (R3)."""
+    from .analysis.zones import map_bands
     from .pipeline import compute_boundaries, compute_curve
     from .plotting import plot_boundaries, plot_resonance_curves
     from .reference import FOUR_BAR_FIG8, FOUR_BAR_FIG10
@@ -389,7 +382,7 @@ def _cmd_four_bar_study(args: argparse.Namespace) -> int:
     grid = [round(0.01 * k, 10) for k in range(1, 13)]
     bounds = compute_boundaries("four_bar", FOUR_BAR_FIG8["fixed"], grid, 0.2, 1.35, out / "fig9_boundaries",
                                 workers=args.workers, install=install)
-    bands = _boundary_bands(bounds, (grid[0], grid[-1]), (0.2, 1.35))
+    bands = map_bands(bounds.curves, bounds.loci, (grid[0], grid[-1]), (0.2, 1.35))
     plot_boundaries(bounds, bands, out / "fig9_boundaries.png",
                     f"Four-bar instability zones, R3 = 0.7, R4 = 0.9, M = 2 (paper Fig. 9)\n{conventions}", label_R1=0.08)
     fig10 = []
@@ -440,6 +433,19 @@ def _cmd_slider_crank_study(args: argparse.Namespace) -> int:
     return 0
 
 
+def _study_arguments(p: argparse.ArgumentParser, V_min: float, V_max: float, what: str) -> None:
+    """The options curve, boundaries and cascade share: the model, its parameters, the
+    speed range (with these defaults), the amplitude stop of `what` and the modes."""
+    p.add_argument("model")
+    p.add_argument("--set", action="append", metavar="NAME=VALUE", help="a model parameter (repeatable)")
+    p.add_argument("--V-min", dest="V_min", type=float, default=V_min, help=f"lowest crank speed V (default {V_min:g})")
+    p.add_argument("--V-max", dest="V_max", type=float, default=V_max, help=f"highest crank speed V (default {V_max:g})")
+    p.add_argument("--amp-max", dest="amp_max", type=float, default=0.5,
+                   help=f"{what} stop where max|gamma| passes this (default 0.5)")
+    p.add_argument("--modes", type=int, default=None, metavar="N",
+                   help="bending modes on the flexible link (default: the model's own; the paper's is 1)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="flexmech", description=__doc__.split("\n", 1)[1],
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -467,21 +473,13 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("curve", help="one resonance curve: curve.csv, multipliers.csv, events.json, curve.png, "
                                      "AUTO's files")
-    p.add_argument("model")
-    p.add_argument("--set", action="append", metavar="NAME=VALUE", help="a model parameter (repeatable)")
-    p.add_argument("--V-min", dest="V_min", type=float, default=0.1, help="lowest crank speed V (default 0.1)")
-    p.add_argument("--V-max", dest="V_max", type=float, default=1.35, help="highest crank speed V (default 1.35)")
-    p.add_argument("--amp-max", dest="amp_max", type=float, default=0.5,
-                   help="stop where max|gamma| passes this (default 0.5)")
-    p.add_argument("--modes", type=int, default=None, metavar="N",
-                   help="bending modes on the flexible link (default: the model's own; the paper's is 1)")
+    _study_arguments(p, 0.1, 1.35, "the sweep and its re-runs")
     p.add_argument("--out", required=True, help="the curve's directory (created)")
     p.set_defaults(func=_cmd_curve)
 
     p = sub.add_parser("boundaries", help="R1-V stability boundaries (paper Fig. 5): AUTO's loci from a few seed "
                                           "curves, the zones between them; loci.csv, sweep_events.csv, boundaries.png")
-    p.add_argument("model")
-    p.add_argument("--set", action="append", metavar="NAME=VALUE", help="a model parameter (repeatable)")
+    _study_arguments(p, 0.2, 1.4, "curves")
     p.add_argument("--R1", default="0.01:0.25", help="the crank-length range a:b of the map (default 0.01:0.25)")
     p.add_argument("--seeds", type=int, default=4,
                    help="seed curves spread over the range, whose events start the loci (default 4)")
@@ -489,15 +487,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="the seed curves' crank lengths instead of --seeds")
     p.add_argument("--sweep", type=float, default=None, metavar="STEP",
                    help="also a curve every STEP over the range, to cross-check the loci (e.g. 0.01)")
-    p.add_argument("--V-min", dest="V_min", type=float, default=0.2, help="lowest crank speed V (default 0.2)")
-    p.add_argument("--V-max", dest="V_max", type=float, default=1.4, help="highest crank speed V (default 1.4)")
-    p.add_argument("--amp-max", dest="amp_max", type=float, default=0.5,
-                   help="curves stop where max|gamma| passes this (default 0.5)")
     p.add_argument("--workers", type=int, default=None, help="curves in parallel (default: the number of cores)")
     p.add_argument("--scheduler", default=None, help="a dask.distributed scheduler address (optional extra 'dask')")
     p.add_argument("--label-R1", dest="label_R1", type=float, default=0.15, help="label the events of this curve")
-    p.add_argument("--modes", type=int, default=None, metavar="N",
-                   help="bending modes on the flexible link (default: the model's own; the paper's is 1)")
     p.add_argument("--out", required=True, help="the map's directory (created)")
     p.set_defaults(func=_cmd_boundaries)
 
@@ -520,14 +512,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("cascade", help="period-doubling cascade: the period-1 curve and the branches born at its "
                                        "flips, down to period 2^levels; events.json, cascade.json, cascade.png")
-    p.add_argument("model")
-    p.add_argument("--set", action="append", metavar="NAME=VALUE", help="a model parameter (repeatable)")
-    p.add_argument("--V-min", dest="V_min", type=float, default=0.1, help="lowest crank speed V (default 0.1)")
-    p.add_argument("--V-max", dest="V_max", type=float, default=1.35, help="highest crank speed V (default 1.35)")
+    _study_arguments(p, 0.1, 1.35, "branches")
     p.add_argument("--levels", type=int, default=3, help="down to period 2^levels (default 3: period 8)")
-    p.add_argument("--amp-max", dest="amp_max", type=float, default=0.5,
-                   help="branches stop where max|gamma| passes this (default 0.5)")
-    p.add_argument("--modes", type=int, default=None, metavar="N", help="bending modes on the flexible link")
     p.add_argument("--out", required=True, help="the cascade's directory (created)")
     p.set_defaults(func=_cmd_cascade)
 

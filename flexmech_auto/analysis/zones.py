@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .boundaries import BoundaryPoint, Locus, Zone, distance_to_locus, locus_of
+from .boundaries import BoundaryPoint, Locus, Zone, distance_to_locus, locus_of, unstable_zones
 
 # Crank lengths at which a band is followed: this many steps over the R1 range.
 FOLLOW_STEPS = 400
@@ -214,6 +214,14 @@ def follow_zones(zones: list[Zone], loci: list[Locus], R1_range: tuple[float, fl
             continue
         bands.append(Band(zone.kind, r, low.at(r), high.at(r), (low.key, high.key), zone))
     return bands
+
+
+def map_bands(curves: list, loci: list[Locus], R1_range: tuple[float, float],
+              V_range: tuple[float, float]) -> list[Band]:
+    """The bands of a boundary map: every zone of its curves (`unstable_zones`),
+    followed along `loci`, strips widened between the curves' crank lengths."""
+    zones = [z for c in curves for z in unstable_zones(c)]
+    return follow_zones(zones, loci, R1_range, V_range, [float(c.parameters["R1"]) for c in curves])
 
 
 def _segment_crossings(a: Locus, b: Locus) -> np.ndarray:
