@@ -186,7 +186,8 @@ def _in(out, prefix: str):
 
 
 def curve(model: str, *, V_min: float = 0.1, V_max: float = 1.35, amp_max: float = DEFAULT_AMP_MAX,
-          out: str | os.PathLike | None = None, modes: int | None = None, progress: Progress = None,
+          out: str | os.PathLike | None = None, modes: int | None = None, kinematics: str | None = None,
+          progress: Progress = None,
           auto_dir: str | os.PathLike | None = None, workers: int | None = None, **parameters: float) -> Curve:
     """One resonance curve of `model` at the given parameters, swept in V.
 
@@ -204,7 +205,10 @@ def curve(model: str, *, V_min: float = 0.1, V_max: float = 1.35, amp_max: float
         Directory of the results and of AUTO's raw files; None: a temporary one, of
         which only the parsed curve is kept.
     modes : int, optional
-        Bending modes on the flexible link (default: the model's own, 1 for the paper's).
+        Bending modes on each flexible link (default: the model's own, 1 for the paper's).
+    kinematics : {"simplified", "exact"}, optional
+        ``"exact"`` keeps the foreshortening velocity of the flexible links in the kinetic
+        energy (default: the model's own, the paper's simplified kinematics).
     progress : bool or callable
         True: progress lines on stderr; a callable receives them.
     auto_dir : path, optional
@@ -222,7 +226,8 @@ def curve(model: str, *, V_min: float = 0.1, V_max: float = 1.35, amp_max: float
     """
     where, tmp = _in(out, "curve")
     try:
-        data = compute_curve(model_name(model, modes), parameters, V_min, V_max, where, amp_max=amp_max,
+        data = compute_curve(model_name(model, modes, kinematics), parameters, V_min, V_max, where,
+                             amp_max=amp_max,
                              install=_install(auto_dir), progress=_say(progress), workers=workers)
     finally:
         if tmp is not None:
@@ -238,7 +243,8 @@ def load_curve(out: str | os.PathLike) -> Curve:
 def boundaries(model: str, *, R1: tuple[float, float] = (0.01, 0.25), V_min: float = 0.2, V_max: float = 1.4,
                seeds: int = DEFAULT_BOUNDARY_SEEDS, seed_R1: Sequence[float] | None = None,
                sweep: float | None = None, fill: bool = True, amp_max: float = DEFAULT_AMP_MAX,
-               out: str | os.PathLike | None = None, modes: int | None = None, workers: int | None = None,
+               out: str | os.PathLike | None = None, modes: int | None = None, kinematics: str | None = None,
+               workers: int | None = None,
                scheduler: str | None = None, progress: Progress = None,
                auto_dir: str | os.PathLike | None = None, **parameters: float) -> BoundaryMap:
     """The stability boundaries of `model` in the (R1, V) plane.
@@ -261,7 +267,7 @@ def boundaries(model: str, *, R1: tuple[float, float] = (0.01, 0.25), V_min: flo
     workers, scheduler
         Curves in parallel: a local pool of `workers` processes (default: the cores),
         or a dask.distributed scheduler address.
-    V_min, V_max, amp_max, out, modes, progress, auto_dir
+    V_min, V_max, amp_max, out, modes, kinematics, progress, auto_dir
         As in `curve`.
     **parameters : float
         The model's fixed parameters (M, mu1, ...); R1 is the range, V the sweep.
@@ -292,7 +298,8 @@ def boundaries(model: str, *, R1: tuple[float, float] = (0.01, 0.25), V_min: flo
     grid = crank_length_grid(lo, hi, sweep) if sweep is not None else None
     where, tmp = _in(out, "boundaries")
     try:
-        result = compute_boundaries(model_name(model, modes), parameters, seed_list, V_min, V_max, where,
+        result = compute_boundaries(model_name(model, modes, kinematics), parameters, seed_list, V_min, V_max,
+                                    where,
                                     amp_max=amp_max, workers=workers, install=_install(auto_dir),
                                     progress=_say(progress), scheduler=scheduler, R1_range=(lo, hi),
                                     sweep_values=grid, fill=fill)
@@ -345,6 +352,7 @@ class CascadeMap:
 
 def cascade(model: str, *, V_min: float = 0.1, V_max: float = 1.35, levels: int = 3,
             amp_max: float = DEFAULT_AMP_MAX, out: str | os.PathLike | None = None, modes: int | None = None,
+            kinematics: str | None = None,
             progress: Progress = None, auto_dir: str | os.PathLike | None = None, workers: int | None = None,
             **parameters: float) -> CascadeMap:
     """The period-doubling cascade of `model`: the period-1 curve over V_min..V_max and,
@@ -356,7 +364,8 @@ def cascade(model: str, *, V_min: float = 0.1, V_max: float = 1.35, levels: int 
 
     where, tmp = _in(out, "cascade")
     try:
-        result = compute_cascade(model_name(model, modes), parameters, V_min, V_max, where, levels=levels,
+        result = compute_cascade(model_name(model, modes, kinematics), parameters, V_min, V_max, where,
+                                 levels=levels,
                                  amp_max=amp_max, install=_install(auto_dir), progress=_say(progress),
                                  workers=workers)
     finally:
@@ -368,7 +377,8 @@ def cascade(model: str, *, V_min: float = 0.1, V_max: float = 1.35, levels: int 
 
 
 def simulate(model: str, *, V, turns: int = 300, transient: int = 100, directions=("up", "down"),
-             workers: int | None = None, curves=None, overlay: bool = True, out: str | os.PathLike | None = None,
+             modes: int | None = None, kinematics: str | None = None, workers: int | None = None, curves=None,
+             overlay: bool = True, out: str | os.PathLike | None = None,
              progress: Progress = None, auto_dir: str | os.PathLike | None = None, **parameters: float):
     """Time integration of the same generated equations over a sweep of crank speeds
     `V`, up and down (each speed from the last state of the one before): Poincare points
@@ -381,6 +391,7 @@ def simulate(model: str, *, V, turns: int = 300, transient: int = 100, direction
     """
     from .simulation import compute_simulation
 
+    model = model_name(model, modes, kinematics)
     speeds = [float(v) for v in V]
     if not speeds or min(speeds) <= 0:
         raise ValueError(f"V takes crank speeds > 0, got {V!r}")

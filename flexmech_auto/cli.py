@@ -105,7 +105,7 @@ def _cmd_curve(args: argparse.Namespace) -> int:
     out = Path(args.out)
     plotting = _plotting_ahead()
     result = compute(args.model, V_min=args.V_min, V_max=args.V_max, amp_max=args.amp_max, out=out, modes=args.modes,
-                     progress=True, auto_dir=args.auto_dir, **values)
+                     kinematics=args.kinematics, progress=True, auto_dir=args.auto_dir, **values)
     curve = result.data
     plotting.join()
     from .plotting import plot_resonance_curves
@@ -166,12 +166,13 @@ def _cmd_boundaries(args: argparse.Namespace) -> int:
     out = Path(args.out)
     plotting = _plotting_ahead()
     result = compute(args.model, R1=(lo, hi), V_min=args.V_min, V_max=args.V_max, seeds=args.seeds, seed_R1=seed_R1,
-                     sweep=args.sweep, amp_max=args.amp_max, out=out, modes=args.modes, workers=args.workers,
+                     sweep=args.sweep, amp_max=args.amp_max, out=out, modes=args.modes, kinematics=args.kinematics, workers=args.workers,
                      scheduler=args.scheduler, progress=True, auto_dir=args.auto_dir, **values)
     plotting.join()
     from .plotting import plot_boundaries
 
-    name = args.model if args.modes is None else f"{args.model}, {args.modes} modes"
+    name = args.model + ("" if args.modes is None else f", {args.modes} modes") + (
+        "" if args.kinematics is None else f", {args.kinematics} kinematics")
     title = f"{name}: instability zones, " + ", ".join(f"{k} = {v:g}" for k, v in values.items())
     plot_boundaries(result.result, result.bands, out / "boundaries.png", title, label_R1=args.label_R1)
     for c in result.curves:
@@ -198,7 +199,7 @@ def _cmd_cascade(args: argparse.Namespace) -> int:
     out = Path(args.out)
     plotting = _plotting_ahead()
     result = compute(args.model, V_min=args.V_min, V_max=args.V_max, levels=args.levels, amp_max=args.amp_max,
-                     out=out, modes=args.modes, progress=True, auto_dir=args.auto_dir, **values)
+                     out=out, modes=args.modes, kinematics=args.kinematics, progress=True, auto_dir=args.auto_dir, **values)
     plotting.join()
     from .plotting import plot_cascade
 
@@ -246,6 +247,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     directions = ("up", "down") if args.direction == "both" else (args.direction,)
     plotting = _plotting_ahead()
     sim = simulate(args.model, V=speeds, turns=args.turns, transient=args.transient, directions=directions,
+                   modes=args.modes, kinematics=args.kinematics,
                    workers=args.workers, curves=args.curve, overlay=not args.no_auto, out=out, progress=True,
                    auto_dir=args.auto_dir, **values)
     plotting.join()
@@ -443,7 +445,10 @@ def _study_arguments(p: argparse.ArgumentParser, V_min: float, V_max: float, wha
     p.add_argument("--amp-max", dest="amp_max", type=float, default=0.5,
                    help=f"{what} stop where max|gamma| passes this (default 0.5)")
     p.add_argument("--modes", type=int, default=None, metavar="N",
-                   help="bending modes on the flexible link (default: the model's own; the paper's is 1)")
+                   help="bending modes on each flexible link (default: the model's own; the paper's is 1)")
+    p.add_argument("--kinematics", choices=("simplified", "exact"), default=None,
+                   help="exact: keep the foreshortening velocity of the flexible links in the kinetic energy "
+                        "(default: the model's own; the paper's is simplified)")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -507,6 +512,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="AUTO results to draw under the points: a flexmech curve or cascade directory "
                         "(repeatable; default: a curve over the speeds is computed into OUT/curve)")
     p.add_argument("--no-auto", dest="no_auto", action="store_true", help="no AUTO overlay")
+    p.add_argument("--modes", type=int, default=None, metavar="N", help="bending modes on each flexible link")
+    p.add_argument("--kinematics", choices=("simplified", "exact"), default=None,
+                   help="exact: keep the foreshortening velocity in the kinetic energy")
     p.add_argument("--out", required=True, help="the simulation's directory (created)")
     p.set_defaults(func=_cmd_simulate)
 

@@ -97,8 +97,8 @@ def test_slider_crank_gas_force_compresses_the_rod(eom1):
 
 
 @pytest.mark.parametrize("variant", [dict(n_modes=1), dict(n_modes=2),
-                                     dict(n_modes=1, foreshortening_kinematics=True)],
-                         ids=["1mode", "2modes", "1mode_fskin"])
+                                     dict(n_modes=1, kinematics="exact")],
+                         ids=["1mode", "2modes", "1mode_exact"])
 def test_slider_crank_gamma_rhs_is_second_derivative_of_constraints(variant):
     # Eq. (13): along any trajectory q(u), d^2 Phi / du^2 = Phi_q q'' - g.
     eom = derive_eom(slider_crank(**variant))
@@ -118,8 +118,8 @@ def test_slider_crank_gamma_rhs_is_second_derivative_of_constraints(variant):
 
 
 @pytest.mark.parametrize("variant", [dict(n_modes=1), dict(n_modes=2),
-                                     dict(n_modes=1, foreshortening_kinematics=True)],
-                         ids=["1mode", "2modes", "1mode_fskin"])
+                                     dict(n_modes=1, kinematics="exact")],
+                         ids=["1mode", "2modes", "1mode_exact"])
 def test_slider_crank_mass_matrix_is_hessian_of_kinetic_energy(variant):
     # M_ij = d^2 T / dq_i' dq_j' (T quadratic in the speeds): symmetric, and positive
     # definite at the default parameters in a deflected state.
@@ -180,7 +180,7 @@ def test_slider_crank_foreshortening_kinematics_changes_only_the_inertia_terms(e
     # The option changes T only: its rows differ from (35)-(37) by terms that vanish when
     # the foreshortening (gamma^2, gamma gamma') vanishes, i.e. at gamma = 0 the rows agree
     # (their difference is O(gamma)), while the difference itself is nonzero.
-    eom_fs = derive_eom(slider_crank(foreshortening_kinematics=True))
+    eom_fs = derive_eom(slider_crank(kinematics="exact"))
     diff = (eom_fs.lagrange_residuals() - eom1.lagrange_residuals()).applyfunc(sp.expand)
     assert diff != sp.zeros(3, 1)
     assert diff.subs(gamma, 0).applyfunc(sp.expand) == sp.zeros(3, 1)

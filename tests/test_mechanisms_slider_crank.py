@@ -67,7 +67,7 @@ def test_slider_crank_foreshortening_kinematics_adds_the_foreshortening_velocity
     # w(xi) = int_0^xi v_x^2/2 (eq. 2, 23), so the frame velocity gains -w' on e1 and
     # -w phi' on e2.  Computed here independently from eq. (23) and compared; dropping
     # those two terms (w -> 0) gives back eq. (25), i.e. the default energy.
-    mech = slider_crank(foreshortening_kinematics=True)
+    mech = slider_crank(kinematics="exact")
     default = slider_crank()
     mode = sp.sin(sp.pi * xi)
     w = sp.integrate((g * sp.diff(mode, xi))**2 / 2, (xi, 0, xi))

@@ -3,7 +3,7 @@
  *
  * GENERATED FILE -- DO NOT EDIT.
  *   generator    : flexmech_auto 0.1.0, flexmech_auto/codegen/auto_c.py
- *   model        : flexmech_auto.mechanisms.slider_crank:slider_crank(n_modes=1)
+ *   model        : flexmech_auto.mechanisms.slider_crank:slider_crank(n_modes=1, kinematics='simplified')
  *   content hash : sha256:41073db651497d7e5e372ac40436d9ef880e2f029f9e1699858242838055c6c7  (of everything below this header)
  *   regenerate   : python -m flexmech_auto generate slider_crank
  * ========================================================================== */

@@ -3,7 +3,7 @@
  *
  * GENERATED FILE -- DO NOT EDIT.
  *   generator    : flexmech_auto 0.1.0, flexmech_auto/codegen/auto_c.py
- *   model        : flexmech_auto.mechanisms.slider_crank:slider_crank(n_modes=2)
+ *   model        : flexmech_auto.mechanisms.slider_crank:slider_crank(n_modes=2, kinematics='simplified')
  *   content hash : sha256:5cd7b294d9f888c23acf9134543d4a7a05d9b8ca81fef82abe72fc052f3872d2  (of everything below this header)
  *   regenerate   : python -m flexmech_auto generate slider_crank_2mode
  * ========================================================================== */

@@ -78,11 +78,11 @@ def _entry(name: str, factory: str, kwargs: dict, start_note: str, description: 
 def _entries() -> dict[str, CatalogEntry]:
     entries = {
         "slider_crank": _entry(
-            "slider_crank", _SLIDER_CRANK, {"n_modes": 1},
+            "slider_crank", _SLIDER_CRANK, {"n_modes": 1, "kinematics": "simplified"},
             "gamma = 0 is an exact periodic orbit at R1 = 0 (the crank does not move the rod);",
             _SLIDER_CRANK_DESCRIPTION),
         "slider_crank_2mode": _entry(
-            "slider_crank_2mode", _SLIDER_CRANK, {"n_modes": 2},
+            "slider_crank_2mode", _SLIDER_CRANK, {"n_modes": 2, "kinematics": "simplified"},
             "gamma1 = gamma2 = 0 is an exact periodic orbit at R1 = 0;",
             _SLIDER_CRANK_DESCRIPTION.replace("one bending mode\ngamma = q1/L (eq. 22)",
                                               "two bending modes\ngamma1, gamma2 (eq. 22 extended to sin(2 pi x/L))")),
@@ -108,42 +108,73 @@ def _entries() -> dict[str, CatalogEntry]:
 CATALOG = _entries()
 
 
-_MODES = re.compile(r"^(?P<base>.+)_(?P<n>[1-9][0-9]*)mode$")
+_DERIVED = re.compile(r"^(?P<base>.+?)(?:_(?P<n>[1-9][0-9]*)mode)?(?P<exact>_exact)?$")
 MAX_MODES = 6
+KINEMATICS = ("simplified", "exact")
 
 
 def catalog_entry(name: str) -> CatalogEntry:
     """The catalog entry of model `name` (ValueError listing the known names).
 
-    ``NAME_Nmode`` is model NAME with N bending modes on its flexible link (1 <= N <=
-    MAX_MODES), for every NAME whose factory takes ``n_modes``: derived here, not
-    listed in the catalog, so that `auto_models/` keeps the paper's models."""
+    ``NAME_Nmode`` is model NAME with N bending modes on each flexible link (1 <= N <=
+    MAX_MODES), and ``NAME_exact`` (or ``NAME_Nmode_exact``) the same with the exact
+    kinematics of the flexible links (their foreshortening velocity kept in the kinetic
+    energy), for every NAME whose factory takes these options: derived here, not listed
+    in the catalog, so that `auto_models/` keeps the paper's models."""
     if name in CATALOG:
         return CATALOG[name]
-    match = _MODES.match(name)
-    base = CATALOG.get(match["base"]) if match else None
-    if base is None or "n_modes" not in base.kwargs:
-        raise ValueError(f"unknown model {name!r}; known models: {', '.join(sorted(CATALOG))}, "
-                         f"or NAME_Nmode for N bending modes") from None
-    n = int(match["n"])
-    if not 1 <= n <= MAX_MODES:
-        raise ValueError(f"{name!r}: the number of modes must be between 1 and {MAX_MODES}, got {n}")
-    if n == base.kwargs["n_modes"]:
-        return base
-    kwargs = {**base.kwargs, "n_modes": n}
-    description = base.spec.description + f"\nHere with {n} pinned-pinned bending modes (sin(k pi x/L), k = 1..{n})."
+    match = _DERIVED.match(name)
+    base = CATALOG.get(match["base"]) if match and (match["n"] or match["exact"]) else None
+    known = (f"unknown model {name!r}; known models: {', '.join(sorted(CATALOG))}, NAME_Nmode for N bending "
+             "modes, NAME_exact for the exact kinematics, or path/to/file.py:function for a mechanism of your own")
+    if base is None:
+        raise ValueError(known) from None
+    kwargs = dict(base.kwargs)
+    notes = []
+    if match["n"]:
+        if "n_modes" not in kwargs:
+            raise ValueError(f"{name!r}: model {match['base']!r} has no choice of modes")
+        n = int(match["n"])
+        if not 1 <= n <= MAX_MODES:
+            raise ValueError(f"{name!r}: the number of modes must be between 1 and {MAX_MODES}, got {n}")
+        if n == kwargs["n_modes"] and not match["exact"]:
+            return base
+        kwargs["n_modes"] = n
+        notes.append(f"Here with {n} pinned-pinned bending modes (sin(k pi x/L), k = 1..{n}).")
+    if match["exact"]:
+        if "kinematics" not in kwargs:
+            raise ValueError(f"{name!r}: model {match['base']!r} has no choice of kinematics")
+        kwargs["kinematics"] = "exact"
+        notes.append("Exact kinematics: the foreshortening velocity of the flexible links is kept in the "
+                     "kinetic energy (the paper drops it).")
+    description = base.spec.description + "\n" + "\n".join(notes)
     return _entry(name, base.factory, kwargs, base.spec.start_note.replace(_HOMOTOPY_NOTE, ""), description)
 
 
-def model_name(name: str, n_modes: int | None) -> str:
-    """The model of `name` with `n_modes` bending modes (None: as named)."""
-    if n_modes is None:
+def model_name(name: str, n_modes: int | None, kinematics: str | None = None) -> str:
+    """The model of `name` with `n_modes` bending modes and `kinematics` (None: as named)."""
+    if n_modes is None and kinematics is None:
         return name
-    if isinstance(n_modes, bool) or not isinstance(n_modes, int) or not 1 <= n_modes <= MAX_MODES:
+    if n_modes is not None and (isinstance(n_modes, bool) or not isinstance(n_modes, int)
+                                or not 1 <= n_modes <= MAX_MODES):
         raise ValueError(f"the number of modes must be an integer between 1 and {MAX_MODES}, got {n_modes!r}")
-    match = _MODES.match(name)
-    base = match["base"] if match and match["base"] in CATALOG else name
+    if kinematics is not None and kinematics not in KINEMATICS:
+        raise ValueError(f"kinematics must be one of {', '.join(KINEMATICS)}, got {kinematics!r}")
+    match = _DERIVED.match(name)
+    if match and match["base"] in CATALOG:
+        base = match["base"]
+        n_modes = n_modes if n_modes is not None else (int(match["n"]) if match["n"] else None)
+        kinematics = kinematics or ("exact" if match["exact"] else None)
+    else:
+        base = name
     entry = catalog_entry(base)
-    if "n_modes" not in entry.kwargs:
+    if n_modes is not None and "n_modes" not in entry.kwargs:
         raise ValueError(f"model {base!r} has no choice of modes")
-    return base if n_modes == entry.kwargs["n_modes"] else f"{base}_{n_modes}mode"
+    if kinematics is not None and "kinematics" not in entry.kwargs:
+        raise ValueError(f"model {base!r} has no choice of kinematics")
+    derived = base
+    if n_modes is not None and n_modes != entry.kwargs["n_modes"]:
+        derived += f"_{n_modes}mode"
+    if kinematics == "exact":
+        derived += "_exact"
+    return derived

@@ -9,9 +9,11 @@ import sympy as sp
 
 from .base import Mechanism, Parameter, frame_velocity, integrate_over_span
 
-__all__ = ["slider_crank", "MODULE_ORIGIN"]
+__all__ = ["slider_crank", "MODULE_ORIGIN", "KINEMATICS"]
 
 MODULE_ORIGIN = "flexmech_auto.mechanisms.slider_crank"
+# The rod's kinematics: the paper's (foreshortening only in the constraints) or exact.
+KINEMATICS = ("simplified", "exact")
 
 
 def _modal_names(n_modes: int) -> list[str]:
@@ -21,7 +23,7 @@ def _modal_names(n_modes: int) -> list[str]:
     return [f"gamma{k}" for k in range(1, n_modes + 1)]
 
 
-def slider_crank(n_modes: int = 1, foreshortening_kinematics: bool = False) -> Mechanism:
+def slider_crank(n_modes: int = 1, kinematics: str = "simplified") -> Mechanism:
     r"""Slider-crank with a flexible connecting rod, in the scaled variables of eq. (34).
 
     ::
@@ -53,7 +55,7 @@ def slider_crank(n_modes: int = 1, foreshortening_kinematics: bool = False) -> M
     * Kinetic energy (eq. 24-25): ``T = 1/2 int_0^1 |r'|**2 dxi + M S'**2 / 2``.  By default
       the rod point is the paper's simplified ``r = a a_hat + x e1 + v e2`` (foreshortening
       velocity dropped, rotation term ``x phi'``), which reproduces the paper's numbers.
-      With ``foreshortening_kinematics=True`` it is ``r = a a_hat + (x - u_s(x)) e1 + v e2``,
+      With ``kinematics="exact"`` it is ``r = a a_hat + (x - u_s(x)) e1 + v e2``,
       ``u_s(x) = int_0^x v_x**2 / 2 dx``, differentiated exactly.
     * Potential (eq. 26): ``U = 1/(2 pi**4 V**2) int_0^1 v_xixi**2 dxi - F S``
       (= ``gamma**2 / (4 V**2) - F S`` for one mode).
@@ -77,9 +79,10 @@ def slider_crank(n_modes: int = 1, foreshortening_kinematics: bool = False) -> M
     n_modes : int, default 1
         Number of pinned-pinned bending modes.  One mode names the coordinate ``gamma``;
         more name them ``gamma1, gamma2, ...``.
-    foreshortening_kinematics : bool, default False
-        Keep the foreshortening in the rod's kinematics (changes the paper's stability
-        boundaries by up to ~14 %); the constraints always include foreshortening.
+    kinematics : {"simplified", "exact"}, default "simplified"
+        ``"exact"`` keeps the foreshortening in the rod's kinematics (the reading notes
+        estimate 0.5-14 % on the paper's speeds); the constraints always include
+        foreshortening.
 
     Returns
     -------
@@ -103,7 +106,9 @@ def slider_crank(n_modes: int = 1, foreshortening_kinematics: bool = False) -> M
     """
     if isinstance(n_modes, bool) or not isinstance(n_modes, int) or n_modes < 1:
         raise ValueError(f"n_modes must be a positive integer, got {n_modes!r}")
-    fs = bool(foreshortening_kinematics)
+    if kinematics not in KINEMATICS:
+        raise ValueError(f"kinematics must be one of {KINEMATICS}, got {kinematics!r}")
+    fs = kinematics == "exact"
 
     u = sp.Symbol("u")
     xi = sp.Symbol("xi")           # x / L, position along the undeformed rod
@@ -173,7 +178,7 @@ def slider_crank(n_modes: int = 1, foreshortening_kinematics: bool = False) -> M
     if n_modes > 1:
         name += f"_{n_modes}mode"
     if fs:
-        name += "_fskin"
+        name += "_exact"
     return Mechanism(
         name=name,
         time=u,
@@ -185,8 +190,7 @@ def slider_crank(n_modes: int = 1, foreshortening_kinematics: bool = False) -> M
         holonomic_constraints=constraints,
         assembly_guess=(phi_rigid, S_rigid),
         parameters=parameters,
-        origin=(f"{MODULE_ORIGIN}:slider_crank(n_modes={n_modes}, "
-                f"foreshortening_kinematics={fs})"),
+        origin=f"{MODULE_ORIGIN}:slider_crank(n_modes={n_modes}, kinematics={kinematics!r})",
         description=("Slider-crank with a flexible pinned-pinned connecting rod "
                      f"({n_modes} bending mode{'s' if n_modes > 1 else ''}, "
                      f"{'exact' if fs else 'simplified (paper)'} rod kinematics), "
