@@ -7,11 +7,21 @@ from flexmech_auto.codegen.catalog import CATALOG, catalog_entry, model_name
 
 def test_slider_crank_with_three_modes_is_derived_from_the_one_mode_entry():
     entry = catalog_entry("slider_crank_3mode")
-    assert entry.kwargs == {"n_modes": 3} and entry.spec.name == "slider_crank_3mode"
-    assert entry.recipe.endswith("slider_crank(n_modes=3)")
+    assert entry.kwargs == {"n_modes": 3, "kinematics": "simplified"} and entry.spec.name == "slider_crank_3mode"
+    assert entry.recipe.endswith("slider_crank(n_modes=3, kinematics='simplified')")
     assert "slider_crank_3mode" not in CATALOG          # auto_models/ keeps the paper's models
     assert catalog_entry("slider_crank_2mode") is CATALOG["slider_crank_2mode"]
     assert catalog_entry("four_bar_cw_2mode").kwargs == {"n_modes": 2, "direction": -1, "branch": "open"}
+
+
+def test_slider_crank_exact_kinematics_is_derived_with_any_number_of_modes():
+    assert catalog_entry("slider_crank_exact").kwargs == {"n_modes": 1, "kinematics": "exact"}
+    assert catalog_entry("slider_crank_3mode_exact").kwargs == {"n_modes": 3, "kinematics": "exact"}
+    assert model_name("slider_crank", 2, "exact") == "slider_crank_2mode_exact"
+    assert model_name("slider_crank_2mode_exact", 1) == "slider_crank_exact"
+    assert model_name("slider_crank_exact", None, "simplified") == "slider_crank"
+    with pytest.raises(ValueError, match="kinematics must be one of"):
+        model_name("slider_crank", None, "full")
 
 
 def test_model_name_adds_or_drops_the_modes_suffix():
