@@ -75,7 +75,7 @@ class ParameterRange:
         return float(value)
 
 
-def check_four_bar(R1: float, R3: float, R4: float) -> None:
+def check_four_bar(R1: float, R3: float, R4: float, coupler: float = 1.0, labels: Mapping[str, str] | None = None) -> None:
     """Reject a four-bar whose crank cannot turn fully, or that cannot assemble at all.
 
     Lengths are over the coupler length ``L``: crank ``a1 = R1``, coupler ``L = 1``,
@@ -96,7 +96,12 @@ def check_four_bar(R1: float, R3: float, R4: float) -> None:
     Parameters
     ----------
     R1, R3, R4 : float
-        Crank, follower and ground lengths over the coupler length.
+        Crank, follower and ground lengths over the reference length L.
+    coupler : float
+        The coupler's length over L (1: the coupler is the reference link).
+    labels : mapping, optional
+        How each length is named in the message (default ``a1 = R1``, ``L``, ``a3 = R3``,
+        ``a4 = R4``).
 
     Raises
     ------
@@ -113,9 +118,10 @@ def check_four_bar(R1: float, R3: float, R4: float) -> None:
 the crank cannot turn fully: Grashof's crank-rocker condition s + l < p + q fails, \
 s + l = a1 + L = 1.65 > p + q = a3 + a4 = 1.6
     """
-    lengths = {"a1": R1, "L": 1.0, "a3": R3, "a4": R4}
-    where = (f"four-bar a1 = R1 = {R1:g}, L = 1, a3 = R3 = {R3:g}, a4 = R4 = {R4:g} "
-             "(lengths / L)")
+    a2 = "L" if coupler == 1.0 else "a2"
+    lengths = {"a1": R1, a2: coupler, "a3": R3, "a4": R4}
+    names = {"a1": "a1 = R1", "L": "L", "a2": "a2", "a3": "a3 = R3", "a4": "a4 = R4", **(labels or {})}
+    where = "four-bar " + ", ".join(f"{names[k]} = {_number(v)}" for k, v in lengths.items()) + " (lengths / L)"
     for name, value in lengths.items():
         try:
             ok = math.isfinite(float(value)) and float(value) > 0
@@ -150,10 +156,66 @@ s + l = a1 + L = 1.65 > p + q = a3 + a4 = 1.6
                          f"p + q = {pq} = {p + q:g}")
 
 
+def _number(value) -> str:
+    try:
+        return f"{float(value):g}"
+    except (TypeError, ValueError):
+        return repr(value)
+
+
+def check_slider_crank(a1: float, a2: float, e: float = 0.0, labels: Mapping[str, str] | None = None) -> None:
+    """Reject a slider-crank whose loop cannot close at every crank angle.
+
+    The link ``a2`` from the crank pin reaches the slider line ``y = e`` at every crank
+    angle only if ``a1 + |e| < a2`` (equality: the link stands perpendicular to the
+    line once per turn, where the loop-closure Jacobian is singular).
+
+    Raises
+    ------
+    ValueError
+        Naming the lengths and the condition.
+    """
+    names = {"a1": "a1 = R1", "a2": "a2", "e": "offset e", **(labels or {})}
+    where = (f"slider-crank {names['a1']} = {_number(a1)}, {names['a2']} = {_number(a2)}, "
+             f"{names['e']} = {_number(e)} (lengths / L)")
+    for key, value in (("a1", a1), ("a2", a2)):
+        if not (math.isfinite(float(value)) and float(value) > 0):
+            raise ValueError(f"{where}: {names[key]} = {value!r} must be a finite length > 0")
+    if not float(a1) + abs(float(e)) < float(a2):
+        raise ValueError(f"{where}: the loop cannot close at every crank angle: it needs a1 + |e| < a2, "
+                         f"but a1 + |e| = {float(a1) + abs(float(e)):g} >= a2 = {float(a2):g}")
+
+
 # Geometric checks a mechanism's parameters must pass besides their ranges, by name.
 GEOMETRY_CHECKS = {
     "four_bar": lambda p: check_four_bar(p["R1"], p["R3"], p["R4"]),
 }
+
+
+def _four_bar_loop(lengths: dict, labels: dict) -> None:
+    a2 = "L" if "L" in lengths else "a2"
+    check_four_bar(lengths["a1"], lengths["a3"], lengths["a4"], coupler=lengths[a2], labels=labels)
+
+
+# The checks of loops built from parts (`flexmech_auto.mechanisms.parts`): each gets the
+# loop's lengths by label, evaluated at the parameter values, and their labels.
+LOOP_CHECKS = {
+    "four_bar": _four_bar_loop,
+    "slider_crank": lambda lengths, labels: check_slider_crank(lengths["a1"], lengths["a2"], lengths["e"], labels),
+}
+
+_MATH = {name: getattr(math, name) for name in ("sqrt", "sin", "cos", "tan", "pi", "exp", "log", "atan2", "hypot")}
+
+
+def _loop_check(geometry: tuple, values: Mapping[str, float]) -> None:
+    """Evaluate a loop's lengths (expressions in the parameter names) and check them."""
+    kind, items = geometry
+    lengths, labels = {}, {}
+    for label, expression in items:
+        lengths[label] = float(eval(expression, {"__builtins__": {}, **_MATH}, dict(values)))  # noqa: S307
+        if expression not in ("0", "1") and expression != label:
+            labels[label] = f"{label} = {expression}"
+    LOOP_CHECKS[kind](lengths, labels)
 
 
 @dataclass(frozen=True)
@@ -162,7 +224,7 @@ class ParameterTable:
 
     mechanism: str
     ranges: tuple
-    geometry: str | None = None
+    geometry: str | tuple | None = None
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -193,6 +255,8 @@ class ParameterTable:
         for r in self.ranges:
             if r.name in values:
                 resolved[r.name] = r.check(values[r.name])
-        if self.geometry is not None:
+        if isinstance(self.geometry, tuple):
+            _loop_check(self.geometry, resolved)
+        elif self.geometry is not None:
             GEOMETRY_CHECKS[self.geometry](resolved)
         return resolved

@@ -17,7 +17,7 @@ import sympy as sp
 from flexmech_auto.codegen.auto_c import ModelSpec, layout_of, render_c
 from flexmech_auto.eom import derive_eom
 from flexmech_auto.mechanisms import slider_crank
-from flexmech_auto.mechanisms.four_bar import FourBarMechanism, check_four_bar, four_bar
+from flexmech_auto.mechanisms.four_bar import check_four_bar, four_bar
 
 ROOT = Path(__file__).resolve().parents[1]
 CSRC = ROOT / "csrc"
@@ -107,7 +107,7 @@ def eom1(one_mode):
 
 
 def test_four_bar_coordinates_and_parameters_use_the_auto_names(one_mode):
-    assert isinstance(one_mode, FourBarMechanism)
+    assert one_mode.geometry[0] == "four_bar"          # validate applies check_four_bar
     assert one_mode.name == "four_bar"
     assert one_mode.coordinate_names == ("gamma", "phi2", "phi3")
     assert one_mode.parameter_names == ("R1", "V", "M", "mu1", "R3", "R4")

@@ -3,7 +3,7 @@
  *
  * GENERATED FILE -- DO NOT EDIT.
  *   generator    : flexmech_auto 0.1.0, flexmech_auto/codegen/auto_c.py
- *   model        : flexmech_auto.mechanisms.four_bar:four_bar(n_modes=1, direction=1, branch='open')
+ *   model        : flexmech_auto.mechanisms.four_bar:four_bar(n_modes=1, direction=1, branch='open', kinematics='simplified')
  *   content hash : sha256:af8d3ad526de73836b00be1df73588185ca2d48b56c0cda65c67d56772cdc60f  (of everything below this header)
  *   regenerate   : python -m flexmech_auto generate four_bar
  * ========================================================================== */

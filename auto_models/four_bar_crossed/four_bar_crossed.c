@@ -3,7 +3,7 @@
  *
  * GENERATED FILE -- DO NOT EDIT.
  *   generator    : flexmech_auto 0.1.0, flexmech_auto/codegen/auto_c.py
- *   model        : flexmech_auto.mechanisms.four_bar:four_bar(n_modes=1, direction=1, branch='crossed')
+ *   model        : flexmech_auto.mechanisms.four_bar:four_bar(n_modes=1, direction=1, branch='crossed', kinematics='simplified')
  *   content hash : sha256:c2154b4feb8ec2490223723ac58523db222b487e5ca9b694f0be248f6e71d5e5  (of everything below this header)
  *   regenerate   : python -m flexmech_auto generate four_bar_crossed
  * ========================================================================== */

@@ -3,7 +3,7 @@
  *
  * GENERATED FILE -- DO NOT EDIT.
  *   generator    : flexmech_auto 0.1.0, flexmech_auto/codegen/auto_c.py
- *   model        : flexmech_auto.mechanisms.four_bar:four_bar(n_modes=1, direction=-1, branch='open')
+ *   model        : flexmech_auto.mechanisms.four_bar:four_bar(n_modes=1, direction=-1, branch='open', kinematics='simplified')
  *   content hash : sha256:0e411a48d54cb2767bd1a5eac0578bf449923f9484d59c1bfb9b7f20c3b0738c  (of everything below this header)
  *   regenerate   : python -m flexmech_auto generate four_bar_cw
  * ========================================================================== */

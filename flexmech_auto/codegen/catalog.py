@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from typing import Callable
 
 from .spec import ModelSpec
+from .user_model import is_user_model, user_entry, user_model_name
 
 
 @dataclass(frozen=True)
@@ -29,8 +30,13 @@ class CatalogEntry:
 
     @property
     def build(self) -> Callable:
-        """The mechanism factory (imports its module, and SymPy with it)."""
-        module, function = self.factory.split(":")
+        """The mechanism factory (imports its module, and SymPy with it); for a user's
+        ``file.py:function``, the checked loader of `user_model.load_mechanism`."""
+        module, function = self.factory.rsplit(":", 1)
+        if module.endswith(".py"):
+            from .user_model import load_mechanism
+
+            return lambda **kwargs: load_mechanism(module, function, **kwargs)
         return getattr(importlib.import_module(module), function)
 
     @property
@@ -65,6 +71,15 @@ _HOMOTOPY_NOTE = "\n * a homotopy in R1 carries it to the requested crank length
 
 _SLIDER_CRANK = "flexmech_auto.mechanisms.slider_crank:slider_crank"
 _FOUR_BAR = "flexmech_auto.mechanisms.four_bar:four_bar"
+_FOUR_BAR_2FLEX = "flexmech_auto.mechanisms.four_bar_2flex:four_bar_2flex"
+
+_FOUR_BAR_2FLEX_DESCRIPTION = """\
+Four-bar linkage with a flexible coupler and a flexible follower (the paper's future
+work, section 5): the four-bar of section 4.2 (crank R1, coupler with one bending mode
+gamma, counter-clockwise crank, open assembly), whose follower R3 = a3/L is flexible
+too: one pinned-pinned mode eta (deflection / L) in a floating frame from its ground
+pivot (R4, 0) to the coupler pin B, mass per length (M/R3) mbar, bending stiffness
+S3 EI, the coupler's modal damping law."""
 
 
 def _entry(name: str, factory: str, kwargs: dict, start_note: str, description: str) -> CatalogEntry:
@@ -97,11 +112,15 @@ def _entries() -> dict[str, CatalogEntry]:
          ("open assembly (B above the ground line)", "crossed assembly (B below the ground line)")),
     )
     for suffix, change, (old_words, new_words) in variants:
-        kwargs = {"n_modes": 1, "direction": 1, "branch": "open", **change}
+        kwargs = {"n_modes": 1, "direction": 1, "branch": "open", "kinematics": "simplified", **change}
         description = _FOUR_BAR_DESCRIPTION.replace(old_words, new_words) if old_words else _FOUR_BAR_DESCRIPTION
         entries["four_bar" + suffix] = _entry(
             "four_bar" + suffix, _FOUR_BAR, kwargs,
             "gamma = 0 with the linkage at rest is an exact periodic orbit at R1 = 0;", description)
+    entries["four_bar_2flex"] = _entry(
+        "four_bar_2flex", _FOUR_BAR_2FLEX, {"n_modes": 1, "kinematics": "simplified"},
+        "gamma = eta = 0 with the linkage at rest is an exact periodic orbit at R1 = 0;",
+        _FOUR_BAR_2FLEX_DESCRIPTION)
     return entries
 
 
@@ -123,6 +142,8 @@ def catalog_entry(name: str) -> CatalogEntry:
     in the catalog, so that `auto_models/` keeps the paper's models."""
     if name in CATALOG:
         return CATALOG[name]
+    if is_user_model(name):
+        return user_entry(name)
     match = _DERIVED.match(name)
     base = CATALOG.get(match["base"]) if match and (match["n"] or match["exact"]) else None
     known = (f"unknown model {name!r}; known models: {', '.join(sorted(CATALOG))}, NAME_Nmode for N bending "
@@ -153,6 +174,8 @@ def catalog_entry(name: str) -> CatalogEntry:
 
 def model_name(name: str, n_modes: int | None, kinematics: str | None = None) -> str:
     """The model of `name` with `n_modes` bending modes and `kinematics` (None: as named)."""
+    if is_user_model(name):
+        return user_model_name(name, n_modes, kinematics)
     if n_modes is None and kinematics is None:
         return name
     if n_modes is not None and (isinstance(n_modes, bool) or not isinstance(n_modes, int)

@@ -157,6 +157,10 @@ class Mechanism:
         in generated files.
     description : str
         One-paragraph human description.
+    geometry : tuple, optional
+        The loop's geometric check as plain data, ``(kind, ((label, expression), ...))``
+        with each length an expression in the parameter names
+        (`flexmech_auto.parameters.LOOP_CHECKS`); `flexmech_auto.mechanisms.parts` sets it.
     """
 
     name: str
@@ -171,6 +175,7 @@ class Mechanism:
     parameters: tuple
     origin: str = ""
     description: str = field(default="", compare=False)
+    geometry: tuple | None = field(default=None, compare=False)
 
     def __post_init__(self) -> None:
         for name in ("independent", "dependent", "generalized_forces",
@@ -272,7 +277,8 @@ class Mechanism:
 
     def parameter_table(self) -> ParameterTable:
         """The parameters as plain data (no SymPy), with the mechanism's geometric check."""
-        return ParameterTable(self.name, tuple(p.range for p in self.parameters), self.GEOMETRY)
+        geometry = self.geometry if self.geometry is not None else self.GEOMETRY
+        return ParameterTable(self.name, tuple(p.range for p in self.parameters), geometry)
 
     def validate(self, values: Mapping[str, float]) -> dict[str, float]:
         """Check parameter values and complete them with the defaults.

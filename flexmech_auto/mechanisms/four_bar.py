@@ -1,7 +1,7 @@
 """Four-bar linkage with a flexible, pinned-pinned coupler (Beale & Lee 1996, section 4.2),
-as a `Mechanism`, and the check that its crank turns fully (Grashof crank-rocker).
-Energies, constraints and rigid assembly only; the equations of motion come from
-`flexmech_auto.eom.derive_eom`.
+built from parts (`flexmech_auto.mechanisms.parts`): a crank, a flexible coupler, a rigid
+rocker and its ground pivot; its parameters are checked for a Grashof crank-rocker.  The
+equations of motion come from `flexmech_auto.eom.derive_eom`.
 """
 
 from __future__ import annotations
@@ -9,23 +9,16 @@ from __future__ import annotations
 import sympy as sp
 
 from ..parameters import check_four_bar  # noqa: F401 -- re-exported: tests and users import it here
-from .base import Mechanism, Parameter, frame_velocity, integrate_over_span
-# Shared with the slider-crank: the modal coordinate names and the energy tidying.
-from .slider_crank import _modal_names, _tidy_energy
+from .base import Mechanism, Parameter
+from .parts import KINEMATICS, Crank, FlexibleLink, GroundPivot, RigidLink, single_loop
 
-__all__ = ["four_bar", "check_four_bar", "FourBarMechanism", "MODULE_ORIGIN", "BRANCHES"]
+__all__ = ["four_bar", "check_four_bar", "four_bar_parameters", "MODULE_ORIGIN", "BRANCHES"]
 
 MODULE_ORIGIN = "flexmech_auto.mechanisms.four_bar"
 BRANCHES = ("open", "crossed")
 
 
-class FourBarMechanism(Mechanism):
-    """A `Mechanism` whose `validate` also checks the link lengths (`check_four_bar`)."""
-
-    GEOMETRY = "four_bar"
-
-
-def four_bar(n_modes: int = 1, direction: int = 1, branch: str = "open") -> Mechanism:
+def four_bar(n_modes: int = 1, direction: int = 1, branch: str = "open", kinematics: str = "simplified") -> Mechanism:
     r"""Four-bar linkage with a flexible coupler, in the scaled variables of eq. (34).
 
     ::
@@ -93,10 +86,12 @@ def four_bar(n_modes: int = 1, direction: int = 1, branch: str = "open") -> Mech
         1: the crank turns counter-clockwise (crank angle ``+u``); -1: clockwise (``-u``).
     branch : {"open", "crossed"}, default "open"
         Assembly branch of the rigid linkage used as the Newton start (see above).
+    kinematics : {"simplified", "exact"}, default "simplified"
+        ``"exact"`` keeps the coupler's foreshortening velocity in its kinetic energy.
 
     Returns
     -------
-    FourBarMechanism
+    Mechanism
         Independent coordinates ``(gamma,)`` or ``(gamma1, ..., gamman)``; dependent
         ``(phi2, phi3)``; parameters ``R1, V, M, mu1, R3, R4``; time symbol ``u``.  Its
         `validate` also applies `check_four_bar`.
@@ -125,13 +120,49 @@ def four_bar(n_modes: int = 1, direction: int = 1, branch: str = "open") -> Mech
                          f"got {direction!r}")
     if branch not in BRANCHES:
         raise ValueError(f"branch must be one of {BRANCHES}, got {branch!r}")
+    if kinematics not in KINEMATICS:
+        raise ValueError(f"kinematics must be one of {KINEMATICS}, got {kinematics!r}")
     d = int(direction)
     side = 1 if branch == "open" else -1
+    name = "four_bar"
+    if n_modes > 1:
+        name += f"_{n_modes}mode"
+    if d == -1:
+        name += "_cw"
+    if branch != "open":
+        name += f"_{branch}"
+    if kinematics == "exact":
+        name += "_exact"
+    # The follower: a slender rod of mass M about its pivot (inertia M R3**2 / 12 about
+    # its centre plus M (R3/2)**2).
+    follower = RigidLink("phi3", "R3", mass="M")
+    options = f"n_modes={n_modes}, direction={d}, branch={branch!r}"
+    if kinematics != "simplified":
+        options += f", kinematics={kinematics!r}"
+    return single_loop(
+        name,
+        [FlexibleLink("phi2", modes=n_modes, kinematics=kinematics), follower],
+        GroundPivot("R4"),
+        four_bar_parameters(),
+        crank=Crank(d), branch=branch,
+        origin=f"{MODULE_ORIGIN}:four_bar({options})",
+        description=(
+            "Four-bar linkage with a flexible pinned-pinned coupler "
+            f"({n_modes} bending mode{'s' if n_modes > 1 else ''}, "
+            f"{'exact' if kinematics == 'exact' else 'simplified (paper)'} "
+            "coupler kinematics) and a rigid slender-rod follower, Beale & Lee 1996 "
+            "section 4.2.  Crank pivot at the origin, follower pivot at (R4, 0); crank "
+            f"turning {'counter-clockwise (angle +u)' if d == 1 else 'clockwise (angle -u)'}"
+            f"; {branch} assembly branch (follower pin B "
+            f"{'left of A -> O4, above' if side == 1 else 'right of A -> O4, below'} the "
+            "ground line)."),
+    )
 
-    u = sp.Symbol("u")
-    xi = sp.Symbol("xi")           # x / L, position along the undeformed coupler
+
+def four_bar_parameters() -> tuple:
+    """The four-bar's parameters: R1, V, M, mu1, R3, R4 (section 4.2's defaults)."""
     R1, V, M, mu1, R3, R4 = sp.symbols("R1 V M mu1 R3 R4")
-    parameters = (
+    return (
         # R1 = 0 (crank at rest) is only the homotopy start set in STPNT.  No fixed upper
         # bound: whether the crank turns fully depends on R3 and R4 (check_four_bar).
         Parameter("R1", R1, 0.04, "crank length over coupler length", "a1 / L", lower=0.0),
@@ -144,76 +175,4 @@ def four_bar(n_modes: int = 1, direction: int = 1, branch: str = "open") -> Mech
         Parameter("R3", R3, 0.7, "follower length over coupler length", "a3 / L", lower=0.0),
         Parameter("R4", R4, 0.9, "ground link (pivot distance) over coupler length", "a4 / L",
                   lower=0.0),
-    )
-
-    gammas = tuple(sp.Function(name)(u) for name in _modal_names(n_modes))
-    phi2 = sp.Function("phi2")(u)
-    phi3 = sp.Function("phi3")(u)
-
-    shapes = [sp.sin(k * sp.pi * xi) for k in range(1, n_modes + 1)]
-    v = sum((g * shape for g, shape in zip(gammas, shapes)), sp.S.Zero)   # v / L
-    v_x = sp.diff(v, xi)
-    ell = 1 - integrate_over_span(v_x**2 / 2, xi)                    # |AB| / L (eq. 2)
-
-    # Kinetic energy.  Crank pin A = R1 (cos(d u), sin(d u)) in global components.
-    theta = d * u
-    crank_velocity = (sp.diff(R1 * sp.cos(theta), u), sp.diff(R1 * sp.sin(theta), u))
-    vel = frame_velocity(crank_velocity, phi2, (xi, v), u)
-    T_coupler = integrate_over_span((vel[0]**2 + vel[1]**2) / 2, xi)
-    T_follower = M * R3**2 / 3 * sp.diff(phi3, u)**2 / 2
-    T = _tidy_energy(T_coupler) + T_follower
-
-    # Bending strain energy (eq. 26 without the load term).
-    U = integrate_over_span(sp.diff(v, xi, 2)**2, xi) / (2 * sp.pi**4 * V**2)
-
-    # Modal damping: mu1 times the modal mass on each modal speed.
-    modal_masses = [integrate_over_span(shape**2, xi) for shape in shapes]
-    forces = tuple(-mu1 * m_k * sp.diff(g, u) for g, m_k in zip(gammas, modal_masses))
-    forces += (sp.S.Zero, sp.S.Zero)                                  # phi2, phi3
-
-    # Loop closure: B = A + R(phi2) (ell, v(1)) equals O4 + R3 (cos phi3, sin phi3).
-    tip_deflection = v.subs(xi, 1)
-    if tip_deflection != 0:      # pinned-pinned modes vanish at x = L
-        raise AssertionError("mode shapes must vanish at the follower pin")
-    B_x = R1 * sp.cos(theta) + ell * sp.cos(phi2)
-    B_y = R1 * sp.sin(theta) + ell * sp.sin(phi2)
-    constraints = (B_x - R4 - R3 * sp.cos(phi3), B_y - R3 * sp.sin(phi3))
-
-    # Rigid assembly (all gamma = 0, ell = 1) on the chosen branch: triangle A-B-O4.
-    alpha = sp.atan2(-R1 * sp.sin(theta), R4 - R1 * sp.cos(theta))   # direction of O4 - A
-    delta2 = R1**2 + R4**2 - 2 * R1 * R4 * sp.cos(theta)             # |O4 - A|**2
-    delta = sp.sqrt(delta2)
-    beta2 = sp.acos((1 + delta2 - R3**2) / (2 * delta))              # angle at A
-    beta3 = sp.acos((R3**2 + delta2 - 1) / (2 * R3 * delta))         # angle at O4
-    phi2_rigid = alpha + side * beta2
-    phi3_rigid = alpha + side * (sp.pi - beta3)
-
-    name = "four_bar"
-    if n_modes > 1:
-        name += f"_{n_modes}mode"
-    if d == -1:
-        name += "_cw"
-    if branch != "open":
-        name += f"_{branch}"
-    return FourBarMechanism(
-        name=name,
-        time=u,
-        independent=gammas,
-        dependent=(phi2, phi3),
-        kinetic_energy=T,
-        potential_energy=U,
-        generalized_forces=forces,
-        holonomic_constraints=constraints,
-        assembly_guess=(phi2_rigid, phi3_rigid),
-        parameters=parameters,
-        origin=f"{MODULE_ORIGIN}:four_bar(n_modes={n_modes}, direction={d}, branch={branch!r})",
-        description=(
-            "Four-bar linkage with a flexible pinned-pinned coupler "
-            f"({n_modes} bending mode{'s' if n_modes > 1 else ''}, simplified (paper) "
-            "coupler kinematics) and a rigid slender-rod follower, Beale & Lee 1996 "
-            "section 4.2.  Crank pivot at the origin, follower pivot at (R4, 0); crank "
-            f"turning {'counter-clockwise (angle +u)' if d == 1 else 'clockwise (angle -u)'}"
-            f"; {branch} assembly branch (follower pin B "
-            f"{'left of A -> O4, above' if side == 1 else 'right of A -> O4, below'} the "
-            "ground line)."),
     )

@@ -1,26 +1,18 @@
 """Slider-crank mechanism with a flexible, pinned-pinned connecting rod (Beale & Lee 1996,
-section 4.1), as a `Mechanism`.  Energies and constraints only; the equations of motion
-come from `flexmech_auto.eom.derive_eom`.
+section 4.1), built from parts (`flexmech_auto.mechanisms.parts`): a crank, one flexible
+link and a slider.  The equations of motion come from `flexmech_auto.eom.derive_eom`.
 """
 
 from __future__ import annotations
 
 import sympy as sp
 
-from .base import Mechanism, Parameter, frame_velocity, integrate_over_span
+from .base import Mechanism, Parameter
+from .parts import KINEMATICS, FlexibleLink, Slider, single_loop
 
 __all__ = ["slider_crank", "MODULE_ORIGIN", "KINEMATICS"]
 
 MODULE_ORIGIN = "flexmech_auto.mechanisms.slider_crank"
-# The rod's kinematics: the paper's (foreshortening only in the constraints) or exact.
-KINEMATICS = ("simplified", "exact")
-
-
-def _modal_names(n_modes: int) -> list[str]:
-    """``['gamma']`` for one mode, else ``['gamma1', 'gamma2', ...]``."""
-    if n_modes == 1:
-        return ["gamma"]
-    return [f"gamma{k}" for k in range(1, n_modes + 1)]
 
 
 def slider_crank(n_modes: int = 1, kinematics: str = "simplified") -> Mechanism:
@@ -108,10 +100,6 @@ def slider_crank(n_modes: int = 1, kinematics: str = "simplified") -> Mechanism:
         raise ValueError(f"n_modes must be a positive integer, got {n_modes!r}")
     if kinematics not in KINEMATICS:
         raise ValueError(f"kinematics must be one of {KINEMATICS}, got {kinematics!r}")
-    fs = kinematics == "exact"
-
-    u = sp.Symbol("u")
-    xi = sp.Symbol("xi")           # x / L, position along the undeformed rod
     R1, V, M, mu1, F = sp.symbols("R1 V M mu1 F")
     parameters = (
         # A crank of zero length drives nothing (R1 = 0 is only the homotopy start, set
@@ -127,91 +115,21 @@ def slider_crank(n_modes: int = 1, kinematics: str = "simplified") -> Mechanism:
         Parameter("F", F, 0.0, "gas force on the slider, > 0 compresses the rod",
                   "P / (mbar L**2 omega**2)"),
     )
-
-    gammas = tuple(sp.Function(name)(u) for name in _modal_names(n_modes))
-    phi = sp.Function("phi")(u)
-    S = sp.Function("S")(u)
-
-    shapes = [sp.sin(k * sp.pi * xi) for k in range(1, n_modes + 1)]
-    v = sum((g * shape for g, shape in zip(gammas, shapes)), sp.S.Zero)   # v / L
-    v_x = sp.diff(v, xi)
-
-    # Foreshortening u_s(x) / L = int_0^xi v_x**2 / 2 (eq. 2), at the tip and along the rod.
-    tip_shortening = integrate_over_span(v_x**2 / 2, xi)
-    ell = 1 - tip_shortening                                          # |AB| / L
-
-    # Kinetic energy (eq. 24-25).  Crank pin A = R1 (cos u, sin u) in global components.
-    crank_velocity = (sp.diff(R1 * sp.cos(u), u), sp.diff(R1 * sp.sin(u), u))
-    if fs:
-        s = sp.Dummy("s")
-        shortening = integrate_over_span((v_x**2 / 2).subs(xi, s), s, 0, xi)
-        rod_point = (xi - shortening, v)
-    else:
-        rod_point = (xi, v)
-    vel = frame_velocity(crank_velocity, phi, rod_point, u)
-    T_rod = integrate_over_span((vel[0]**2 + vel[1]**2) / 2, xi)
-    T = _tidy_energy(T_rod) + M * sp.diff(S, u)**2 / 2
-
-    # Bending strain energy (eq. 26, Table 1) and the gas-force potential -F S.
-    v_xixi = sp.diff(v, xi, 2)
-    U = integrate_over_span(v_xixi**2, xi) / (2 * sp.pi**4 * V**2) - F * S
-
-    # Modal damping: mu1 times the modal mass on each modal speed.
-    modal_masses = [integrate_over_span(shape**2, xi) for shape in shapes]
-    forces = tuple(-mu1 * m_k * sp.diff(g, u) for g, m_k in zip(gammas, modal_masses))
-    forces += (sp.S.Zero, sp.S.Zero)                                  # phi, S
-
-    # Loop closure (eq. 27-28 / 38-39): B = A + R(phi) (ell, v(1)) lies on the X axis at
-    # X_B = 1 + R1 - S.
-    tip_deflection = v.subs(xi, 1)
-    if tip_deflection != 0:      # pinned-pinned modes vanish at x = L
-        raise AssertionError("mode shapes must vanish at the slider pin")
-    B_x = R1 * sp.cos(u) + ell * sp.cos(phi) - tip_deflection * sp.sin(phi)
-    B_y = R1 * sp.sin(u) + ell * sp.sin(phi) + tip_deflection * sp.cos(phi)
-    constraints = (B_y, B_x - (1 + R1 - S))
-
-    # Rigid assembly (all gamma = 0, ell = 1), branch with the rod pointing along +X.
-    phi_rigid = -sp.asin(R1 * sp.sin(u))
-    S_rigid = 1 + R1 - R1 * sp.cos(u) - sp.sqrt(1 - R1**2 * sp.sin(u)**2)
-
     name = "slider_crank"
     if n_modes > 1:
         name += f"_{n_modes}mode"
-    if fs:
+    if kinematics == "exact":
         name += "_exact"
-    return Mechanism(
-        name=name,
-        time=u,
-        independent=gammas,
-        dependent=(phi, S),
-        kinetic_energy=T,
-        potential_energy=U,
-        generalized_forces=forces,
-        holonomic_constraints=constraints,
-        assembly_guess=(phi_rigid, S_rigid),
-        parameters=parameters,
+    # The rod is the reference flexible link (length, mass and stiffness 1); the slider's
+    # line is the X axis, so that X_B = 1 + R1 - S (eqs. 38-39).
+    return single_loop(
+        name,
+        [FlexibleLink("phi", modes=n_modes, kinematics=kinematics)],
+        Slider("S", mass="M", force="F"),
+        parameters,
         origin=f"{MODULE_ORIGIN}:slider_crank(n_modes={n_modes}, kinematics={kinematics!r})",
         description=("Slider-crank with a flexible pinned-pinned connecting rod "
                      f"({n_modes} bending mode{'s' if n_modes > 1 else ''}, "
-                     f"{'exact' if fs else 'simplified (paper)'} rod kinematics), "
+                     f"{'exact' if kinematics == 'exact' else 'simplified (paper)'} rod kinematics), "
                      "Beale & Lee 1996 section 4.1."),
     )
-
-
-def _tidy_energy(expr: sp.Expr) -> sp.Expr:
-    """Expand, then combine ``sin(x)**2 + cos(x)**2`` within groups of like terms.
-
-    Terms are grouped by their non-trigonometric factor (speeds, coordinates,
-    parameters); only the small trigonometric sum of each group goes through
-    ``sympy.trigsimp``.  Groups keep SymPy's canonical term order, so the result is
-    deterministic.
-    """
-    groups: dict = {}
-    for term in sp.Add.make_args(sp.expand(expr)):
-        trig, rest = [], []
-        for factor in sp.Mul.make_args(term):
-            base = factor.base if isinstance(factor, sp.Pow) else factor
-            (trig if isinstance(base, (sp.sin, sp.cos)) else rest).append(factor)
-        key = sp.Mul(*rest)
-        groups[key] = groups.get(key, sp.S.Zero) + sp.Mul(*trig)
-    return sp.Add(*[key * sp.trigsimp(trig) for key, trig in groups.items()])

@@ -51,7 +51,7 @@ def test_generated_c_compiles_without_warnings(name, auto_install, tmp_path):
 # Parameter ranges for random states, per parameter name (a four-bar's R1 stays a
 # Grashof crank for R3, R4 in these ranges).
 RANDOM_RANGES = {"R1": (0.01, 0.3), "V": (0.2, 1.5), "M": (0.5, 10), "mu1": (0, 0.2), "F": (-1, 1),
-                 "R3": (0.6, 0.95), "R4": (0.85, 1.0)}
+                 "R3": (0.6, 0.95), "R4": (0.85, 1.0), "S3": (0.5, 100)}
 
 
 def _random_parameters(eom, rng):
@@ -154,7 +154,8 @@ def test_func_reports_a_mechanism_that_cannot_assemble(auto_install, tmp_path):
 def test_generated_analytic_dfdu_matches_central_differences(name, auto_install, tmp_path):
     # JAC=-1: FUNC's own dfdu (total derivatives through the partition) against central
     # differences of FUNC, h = 1e-6, at 20 random states off the oscillator's circle too;
-    # the difference is truncation and rounding, < 1e-7 absolute.
+    # the difference is truncation and rounding, < 1e-7 absolute on entries of order one
+    # (scaled by the largest entry: a stiff follower, S3 up to 100, has entries ~ 40).
     entry = catalog_entry(name)
     eom = derive_eom(entry.build(**entry.kwargs))
     layout = layout_of(eom)
@@ -171,4 +172,4 @@ def test_generated_analytic_dfdu_matches_central_differences(name, auto_install,
         np.testing.assert_array_equal(f, func(state, par))
         h = 1e-6
         numeric = np.column_stack([(func(state + h * e, par) - func(state - h * e, par)) / (2 * h) for e in np.eye(layout.ndim)])
-        np.testing.assert_allclose(dfdu, numeric, rtol=0, atol=1e-7)
+        np.testing.assert_allclose(dfdu, numeric, rtol=0, atol=1e-7 * max(1.0, np.abs(numeric).max()))

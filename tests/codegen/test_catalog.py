@@ -11,7 +11,8 @@ def test_slider_crank_with_three_modes_is_derived_from_the_one_mode_entry():
     assert entry.recipe.endswith("slider_crank(n_modes=3, kinematics='simplified')")
     assert "slider_crank_3mode" not in CATALOG          # auto_models/ keeps the paper's models
     assert catalog_entry("slider_crank_2mode") is CATALOG["slider_crank_2mode"]
-    assert catalog_entry("four_bar_cw_2mode").kwargs == {"n_modes": 2, "direction": -1, "branch": "open"}
+    assert catalog_entry("four_bar_cw_2mode").kwargs == {"n_modes": 2, "direction": -1, "branch": "open",
+                                                         "kinematics": "simplified"}
 
 
 def test_slider_crank_exact_kinematics_is_derived_with_any_number_of_modes():
