@@ -471,7 +471,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_build_auto)
 
     p = sub.add_parser("generate", help="write the generated AUTO model directories")
-    p.add_argument("models", nargs="*")
+    p.add_argument("models", nargs="*", help="catalog models, or path/to/file.py:function for a mechanism of your own")
     p.add_argument("--all", action="store_true", help="every model of the catalog")
     p.add_argument("--root", default="auto_models", help="where model directories go (default auto_models)")
     p.set_defaults(func=_cmd_generate)

@@ -213,8 +213,9 @@ def _loop_check(geometry: tuple, values: Mapping[str, float]) -> None:
     lengths, labels = {}, {}
     for label, expression in items:
         lengths[label] = float(eval(expression, {"__builtins__": {}, **_MATH}, dict(values)))  # noqa: S307
-        if expression not in ("0", "1") and expression != label:
-            labels[label] = f"{label} = {expression}"
+        if expression != label and label != "L":
+            numeric = expression.replace(".", "", 1).isdigit()
+            labels[label] = label if numeric else f"{label} = {expression}"
     LOOP_CHECKS[kind](lengths, labels)
 
 

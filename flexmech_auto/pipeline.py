@@ -151,10 +151,11 @@ def prepare_model(name: str, install: AutoInstall | None = None, cache_dir: Path
         return _MODEL_CACHE[key]
     entry = catalog_entry(name)
     recipe = hashlib.sha256(f"{entry.recipe}\0{entry.spec!r}\0{_generator_fingerprint()}".encode()).hexdigest()[:16]
-    card_path = cache / "cards" / f"{name}-{recipe}.pkl"
+    # File names from the spec's name: a user model's name is a path (``file.py:function``).
+    card_path = cache / "cards" / f"{entry.spec.name}-{recipe}.pkl"
     card = _read_card(card_path)
     if card is None:
-        card = _derive(entry, name, cache)
+        card = _derive(entry, entry.spec.name, cache)
         card_path.parent.mkdir(parents=True, exist_ok=True)
         _atomic(card_path, lambda tmp: tmp.write_bytes(pickle.dumps(card)))
     exe = build_executable(card.source, install, cache / "exe", extra_sources=[CSRC / s for s in CSRC_SOURCES],

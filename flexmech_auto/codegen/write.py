@@ -70,8 +70,10 @@ The C file needs `csrc/` (the project's runner links it; the CLUI script include
 
 
 def render_model_files(name: str) -> dict[str, str]:
-    """File name -> text of every file of auto_models/NAME/ (pure)."""
+    """File name -> text of every file of auto_models/NAME/ (pure).  A user model
+    (``file.py:function``) takes its files' names from its spec."""
     entry = catalog_entry(name)
+    name = entry.spec.name
     eom = derive_eom(entry.build(**entry.kwargs))
     layout = layout_of(eom)
     stage1 = homotopy_constants(layout, entry.homotopy, FIG4_R1)
@@ -93,7 +95,7 @@ def _write_atomic(path: Path, text: str) -> None:
 
 def write_model(name: str, root: str | os.PathLike) -> list[Path]:
     """Write auto_models/NAME/ under `root`; returns the paths written."""
-    directory = Path(root) / name
+    directory = Path(root) / catalog_entry(name).spec.name
     directory.mkdir(parents=True, exist_ok=True)
     written = []
     for fname, text in render_model_files(name).items():
