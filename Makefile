@@ -146,9 +146,11 @@ boundaries: venv auto
 	$(PY) -m flexmech_auto boundaries slider_crank --set M=2 --set mu1=0.085 --R1 0.01:0.25 \
 	  --V-min 0.2 --V-max 1.4 --sweep 0.01 --out results/slider_crank/boundaries
 
-## four_bar: the paper's section 4.2 (Figs. 8, 9, 10) into results/four_bar/.
+## four_bar: the paper's section 4.2 (Figs. 8, 9, 10) into results/four_bar/, then the
+## same four-bar with a flexible follower, S3 = 1, 3, 10 (results/four_bar/flexible_follower/).
 four_bar: venv auto
 	$(PY) -m flexmech_auto four-bar-study --out results/four_bar
+	$(PY) -m flexmech_auto follower-study --out results/four_bar/flexible_follower
 
 ## bench: speed measured side by side in one run.
 bench: venv auto ref-venv

@@ -407,6 +407,25 @@ def _cmd_four_bar_study(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_follower_study(args: argparse.Namespace) -> int:
+    """Issue 12: the Fig. 8 four-bar with a flexible follower, S3 = 1, 3, 10 (or --S3)."""
+    from .studies.flexible_follower import run_flexible_follower_study
+
+    try:
+        S3 = [float(x) for x in args.S3.split(",")]
+    except ValueError:
+        raise ValueError(f"--S3 takes stiffness ratios separated by commas, got {args.S3!r}") from None
+    if not S3 or min(S3) <= 0:
+        raise ValueError(f"--S3 takes stiffness ratios EI3/EI > 0, got {args.S3!r}")
+    study = run_flexible_follower_study(args.out, install=AutoInstall.locate(args.auto_dir), workers=args.workers,
+                                        S3_values=S3, boundaries=not args.no_boundaries,
+                                        progress=lambda m: print(m, file=sys.stderr))
+    text = study.files["events_md"].read_text()
+    print(text.split("## Events against", 1)[0].rstrip())
+    print("wrote " + ", ".join(str(p) for p in study.files.values()))
+    return 0
+
+
 def _cmd_slider_crank_study(args: argparse.Namespace) -> int:
     from .analysis.paper import compare_with_paper, comparison_table
     from .pipeline import compute_curve
@@ -537,6 +556,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="results/four_bar")
     p.add_argument("--workers", type=int, default=None)
     p.set_defaults(func=_cmd_four_bar_study)
+
+    p = sub.add_parser("follower-study", help="the four-bar of Fig. 8 with a flexible follower (S3 = EI3/EI): "
+                                              "curves and boundaries against the rigid follower's")
+    p.add_argument("--out", required=True, help="the study's directory (created)")
+    p.add_argument("--S3", default="1,3,10", help="follower stiffness ratios EI3/EI, comma-separated (default 1,3,10)")
+    p.add_argument("--no-boundaries", dest="no_boundaries", action="store_true", help="curves only")
+    p.add_argument("--workers", type=int, default=None, help="curves in parallel (default: one per core)")
+    p.set_defaults(func=_cmd_follower_study)
 
     p = sub.add_parser("slider-crank-study", help="the paper's Fig. 4 (section 4.1.1) with a table against the paper")
     p.add_argument("--out", default="results/slider_crank")

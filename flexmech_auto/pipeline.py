@@ -322,6 +322,7 @@ def compute_curve(
         f"({ledger.reruns} re-runs) took {ledger.seconds:.2f} s, the call {time.perf_counter() - wall:.2f} s")
     write_curve_outputs(curve, out, request=_request(params, V_min, V_max, amp_max, n_seeds, model.content_hash),
                         continuation=cont, amplitude=amp_name, pieces=runs_of_piece, origin=entry.spec.origin,
+                        conventions=entry.spec.description,
                         cost={"auto_runs": ledger.runs, "reruns": ledger.reruns, "auto_seconds": ledger.seconds})
     return curve
 
@@ -469,7 +470,7 @@ def seed_speeds(V_min: float, V_max: float, n_seeds: int) -> list[float]:
 
 def write_curve_outputs(curve: ResonanceCurve, out: Path, request: dict | None = None,
                         continuation: str = "V", amplitude: str = "AMPLITUDE", pieces: list | None = None,
-                        origin: str = "", cost: dict | None = None) -> None:
+                        origin: str = "", cost: dict | None = None, conventions: str = "") -> None:
     """``curve.csv``, ``multipliers.csv`` and ``events.json`` in `out`, each written
     atomically (events.json last: its presence, with the same `request`, marks the case
     finished).  events.json holds the confirmed `events`, the `rejected` AUTO labels with
@@ -480,6 +481,7 @@ def write_curve_outputs(curve: ResonanceCurve, out: Path, request: dict | None =
     doc = {
         "model": curve.model,
         "origin": origin,     # the mechanism and its conventions (e.g. the four-bar's rotation and branch)
+        "conventions": conventions,   # the model's description: coordinates, scaling, frames, branch
         "parameters": curve.parameters,
         "events": [e.to_dict() for e in curve.events],
         "rejected": [r.to_dict() for r in curve.rejected],

@@ -275,15 +275,16 @@ def single_loop(name: str, links: Sequence, end, parameters: Sequence[Parameter]
 
 
 def _complete(parameters) -> tuple:
-    """The parameters, with R1, V and mu1 added where missing (R1, V first, mu1 last)."""
+    """The parameters with R1 and V first (the standard ones where missing), the rest in
+    the order given, and mu1 last where missing."""
     parameters = tuple(parameters)
     for p in parameters:
         if not isinstance(p, Parameter):
             raise TypeError(f"parameters must be Parameter objects (parts.parameter(...)), got {p!r}")
-    names = {p.name for p in parameters}
-    front = tuple(make() for n, make in (("R1", crank_parameter), ("V", speed_parameter)) if n not in names)
-    back = () if "mu1" in names else (damping_parameter(),)
-    return front + parameters + back
+    given = {p.name: p for p in parameters}
+    front = (given.get("R1") or crank_parameter(), given.get("V") or speed_parameter())
+    back = () if "mu1" in given else (damping_parameter(),)
+    return front + tuple(p for p in parameters if p.name not in ("R1", "V")) + back
 
 
 class _Resolver:
