@@ -232,7 +232,7 @@ def doubled_branch(model, params: dict, parent: Branch, flip: Event, number: int
                  if (raw / f"{kind}.{r}").is_file()}
     curve = replace(curve, raw=raw_files)
     write_curve_outputs(curve, where, continuation=entry.continuation, amplitude=model.layout.amplitude_name,
-                        origin=entry.spec.origin, conventions=entry.spec.description,
+                        origin=entry.spec.origin, conventions=model.conventions,
                         request={"period": period, "parent": parent.number, "flip_V": flip.V},
                         cost={"auto_runs": own.runs, "reruns": own.reruns, "auto_seconds": own.seconds})
     ends = tuple(w[2] for w in ways if w and w[2] is not None)

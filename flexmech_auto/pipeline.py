@@ -74,17 +74,28 @@ class Model:
     source: Path
     executable: Path
     content_hash: str
+    description: str = ""
+
+    @property
+    def conventions(self) -> str:
+        """What events.json records of the model: the catalog's description, and the
+        mechanism's own where it adds to it (a user's mechanism)."""
+        own = self.description.strip()
+        spec = self.entry.spec.description
+        return spec if not own or own in spec else f"{spec}\n{own}"
 
 
 @dataclass(frozen=True)
 class _Card:
     """What deriving a model gives, kept in the model cache (``cards/``): the layout, the
-    parameter table and the generated C file with its content hash."""
+    parameter table, the generated C file with its content hash, and the mechanism's
+    description."""
 
     layout: object
     parameters: ParameterTable
     source: Path
     content_hash: str
+    description: str = ""
 
 
 _MODEL_CACHE: dict[tuple, Model] = {}
@@ -123,7 +134,8 @@ def _derive(entry, name: str, cache: Path) -> _Card:
     src = src_dir / f"{name}.c"
     if not src.is_file() or src.read_text() != text:
         write_text_atomic(src, text)
-    return _Card(layout_of(eom), mechanism.parameter_table(), src, hashlib.sha256(text.encode()).hexdigest()[:16])
+    return _Card(layout_of(eom), mechanism.parameter_table(), src, hashlib.sha256(text.encode()).hexdigest()[:16],
+                 mechanism.description)
 
 
 def _read_card(path: Path) -> _Card | None:
@@ -146,10 +158,12 @@ def prepare_model(name: str, install: AutoInstall | None = None, cache_dir: Path
     executable by content), so that a warm call runs no SymPy."""
     install = install or AutoInstall.locate()
     cache = Path(cache_dir or _cache_dir())
-    key = (name, install.root, cache)
+    entry = catalog_entry(name)
+    # The spec is in the key: a user's model carries its file's hash there, so that an
+    # edit between two calls of one session derives anew.
+    key = (name, install.root, cache, repr(entry.spec))
     if key in _MODEL_CACHE and _MODEL_CACHE[key].executable.is_file() and _MODEL_CACHE[key].source.is_file():
         return _MODEL_CACHE[key]
-    entry = catalog_entry(name)
     recipe = hashlib.sha256(f"{entry.recipe}\0{entry.spec!r}\0{_generator_fingerprint()}".encode()).hexdigest()[:16]
     # File names from the spec's name: a user model's name is a path (``file.py:function``).
     card_path = cache / "cards" / f"{entry.spec.name}-{recipe}.pkl"
@@ -160,7 +174,7 @@ def prepare_model(name: str, install: AutoInstall | None = None, cache_dir: Path
         _atomic(card_path, lambda tmp: tmp.write_bytes(pickle.dumps(card)))
     exe = build_executable(card.source, install, cache / "exe", extra_sources=[CSRC / s for s in CSRC_SOURCES],
                            include_dirs=[CSRC])
-    model = Model(name, entry, card.parameters, card.layout, card.source, exe, card.content_hash)
+    model = Model(name, entry, card.parameters, card.layout, card.source, exe, card.content_hash, card.description)
     _MODEL_CACHE[key] = model
     return model
 
@@ -322,7 +336,7 @@ def compute_curve(
         f"({ledger.reruns} re-runs) took {ledger.seconds:.2f} s, the call {time.perf_counter() - wall:.2f} s")
     write_curve_outputs(curve, out, request=_request(params, V_min, V_max, amp_max, n_seeds, model.content_hash),
                         continuation=cont, amplitude=amp_name, pieces=runs_of_piece, origin=entry.spec.origin,
-                        conventions=entry.spec.description,
+                        conventions=model.conventions,
                         cost={"auto_runs": ledger.runs, "reruns": ledger.reruns, "auto_seconds": ledger.seconds})
     return curve
 

@@ -128,3 +128,24 @@ def test_example_crank_rocker_file_is_a_model_of_the_command_line(tmp_path, auto
     folds = {m: [e["V"] for e in d["events"] if e["type"] == "LP"] for m, d in outs.items()}
     assert folds["1"] and folds["2"], folds
     assert abs(folds["2"][0] - folds["1"][0]) < 1e-3 * folds["1"][0], folds
+
+
+def test_user_crank_rocker_that_cannot_turn_at_its_defaults_gets_the_grashof_reason(tmp_path):
+    path = tmp_path / "mine.py"
+    path.write_text(ROCKER.replace('parameter("R1", 0.05', 'parameter("R1", 0.95'))
+    entry = catalog_entry(f"{path}:build")
+    with pytest.raises(ValueError, match=r"mine.py:build: the default parameters of my_rocker: four-bar a1 = R1 = "
+                                         r"0.95.*the crank cannot turn fully"):
+        entry.build(**entry.kwargs)
+
+
+@pytest.mark.auto
+def test_user_model_edited_between_two_calls_of_one_session_is_derived_anew(rocker_file, tmp_path, auto_install):
+    from flexmech_auto.pipeline import prepare_model
+
+    name = f"{rocker_file}:build"
+    first = prepare_model(name, auto_install, cache_dir=tmp_path / "cache")
+    assert first.parameters.defaults["M2"] == 0.5
+    rocker_file.write_text(ROCKER.replace('parameter("M2", 0.5', 'parameter("M2", 0.7'))
+    second = prepare_model(name, auto_install, cache_dir=tmp_path / "cache")
+    assert second.parameters.defaults["M2"] == 0.7 and second.content_hash != first.content_hash

@@ -5,8 +5,9 @@ factory such as `flexmech_auto.mechanisms.four_bar`).
 The model goes through every command as a catalog model does.  Its name carries the
 options: ``file.py:function@2mode@exact`` asks the function for ``n_modes=2,
 kinematics="exact"``.  Its generated files are cached by the file's content (its SHA-256
-is in the model's description, hence in the cache key): a change to a module the file
-imports is not seen; touch the file to derive again.
+is in the model's description, hence in the cache key): an edit to the file derives the
+model anew, but an edit to a module the file imports is not seen (change the file itself,
+e.g. a comment, to derive again).
 
 Every problem is a `ValueError` naming the file: one that does not exist or does not
 load, a missing function, a function without the asked option, one that returns
@@ -134,6 +135,10 @@ def load_mechanism(path: str | Path, function: str, **kwargs):
         raise ValueError(f"{where}: the mechanism {mechanism.name} has no parameter {' or '.join(missing)}: every "
                          "model needs R1 (the crank length, 0 at the start of every run) and V (the crank speed, "
                          "swept on resonance curves)")
+    try:
+        mechanism.validate({})     # the parts' geometry (reach, Grashof) at the defaults, before the assembly
+    except ValueError as err:
+        raise ValueError(f"{where}: the default parameters of {mechanism.name}: {err}") from None
     _check_assembly(mechanism, where)
     return mechanism
 

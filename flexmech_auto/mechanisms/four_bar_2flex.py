@@ -16,7 +16,8 @@ __all__ = ["four_bar_2flex", "MODULE_ORIGIN", "CONVENTIONS"]
 
 MODULE_ORIGIN = "flexmech_auto.mechanisms.four_bar_2flex"
 
-# The follower's conventions in words, for events.json and the docs.
+# The follower's conventions in words, for the mechanism's description and the study's tables
+# (events.json records them with the model's description).
 CONVENTIONS = (
     "follower: flexible, floating frame from its ground pivot O4 = (R4, 0) to the pin B at angle phi3, "
     "length R3, pinned-pinned modes v3(x)/L = sum_k eta_k sin(k pi x / (R3 L)) (coordinates over L, as "
