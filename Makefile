@@ -33,7 +33,7 @@ else
   AUTO_TARGET := check-auto-dir
 endif
 
-.PHONY: all venv auto check-auto-dir gfortran test test-fast slider_crank four_bar experiment boundaries bench docs models check-generated clean distclean ref-venv check-venv
+.PHONY: all venv auto check-auto-dir gfortran test test-fast slider_crank four_bar modes experiment boundaries bench docs models check-generated clean distclean ref-venv check-venv
 
 all: test
 
@@ -134,7 +134,11 @@ test-fast: venv
 ## Fig. 4 (resonance curves, M = 2), Fig. 5 (R1-V boundaries) and Fig. 6 (the M = 9.2 rig).
 slider_crank: venv auto
 	$(PY) -m flexmech_auto slider-crank-study --out results/slider_crank
-	$(MAKE) --no-print-directory boundaries experiment EXPERIMENT_OUT=results/slider_crank/experiment
+	$(MAKE) --no-print-directory boundaries experiment modes EXPERIMENT_OUT=results/slider_crank/experiment
+
+## modes: the slider-crank of Fig. 4 with 1-4 bending modes and exact kinematics (issue 12).
+modes: venv auto
+	$(PY) -m flexmech_auto modes-study --out results/slider_crank/modes
 
 ## experiment: the M = 9.2 apparatus of section 4.1.2 in rpm and inches (Fig. 6).
 EXPERIMENT_OUT ?= results/experiment

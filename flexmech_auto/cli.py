@@ -407,6 +407,21 @@ def _cmd_four_bar_study(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_modes_study(args: argparse.Namespace) -> int:
+    """Issue 12: the slider-crank of Fig. 4 with 1-4 bending modes and exact kinematics."""
+    from .studies.modes import run_modes_study
+
+    install = AutoInstall.locate(args.auto_dir)
+    study = run_modes_study(Path(args.out), install=install, workers=args.workers,
+                            boundaries=not args.no_boundaries,
+                            progress=lambda m: print(m, file=sys.stderr, flush=True))
+    for (name, R1), curve in study.curves.items():
+        _warn_unresolved(curve, f" {name}, R1 = {R1:g}:")
+    print(study.summary)
+    print("wrote " + ", ".join(str(p) for p in study.files.values()))
+    return 0
+
+
 def _cmd_follower_study(args: argparse.Namespace) -> int:
     """Issue 12: the Fig. 8 four-bar with a flexible follower, S3 = 1, 3, 10 (or --S3)."""
     from .studies.flexible_follower import run_flexible_follower_study
@@ -556,6 +571,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="results/four_bar")
     p.add_argument("--workers", type=int, default=None)
     p.set_defaults(func=_cmd_four_bar_study)
+
+    p = sub.add_parser("modes-study", help="the slider-crank of Fig. 4 with 1-4 bending modes and exact kinematics "
+                                           "(issue 12): modes_events.csv/.md, modes_curves.png, modes_boundaries.png")
+    p.add_argument("--out", default="results/slider_crank/modes", help="the study's directory (default "
+                   "results/slider_crank/modes)")
+    p.add_argument("--workers", type=int, default=None, help="curves in parallel (default: one per core)")
+    p.add_argument("--no-boundaries", dest="no_boundaries", action="store_true",
+                   help="skip the three R1-V maps (most of the run time)")
+    p.set_defaults(func=_cmd_modes_study)
 
     p = sub.add_parser("follower-study", help="the four-bar of Fig. 8 with a flexible follower (S3 = EI3/EI): "
                                               "curves and boundaries against the rigid follower's")
