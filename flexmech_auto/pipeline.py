@@ -694,6 +694,10 @@ def _request(values: dict, V_min: float, V_max: float, amp_max: float, n_seeds: 
             "amp_max": amp_max, "n_seeds": n_seeds, "model": model_hash, "format": CASE_FORMAT}
 
 
+# How far past its R1 or V bound (a share of the range) a locus is followed.
+LOCUS_OVERSHOOT = 0.05
+
+
 def compute_locus(model: Model, curve: ResonanceCurve, event: Event, bounds: dict, amp_max: float,
                   out: Path, tag: str, workers: int = 1):
     """Continue the fold or period doubling `event` of `curve` in (V, R1), both ways.
@@ -729,8 +733,18 @@ def compute_locus(model: Model, curve: ResonanceCurve, event: Event, bounds: dic
     for sign, run in zip((+1, -1), runs):
         for b in read_fort7(run.b):
             cols = [b.column(entry.homotopy), b.column(entry.continuation), b.column(model.layout.amplitude_name)]
-            bad = np.flatnonzero(~np.all(np.isfinite(cols), axis=0))
-            n = int(bad[0]) if len(bad) else len(cols[0])     # up to AUTO's first NaN point
+            # up to AUTO's first NaN point, and to the first point well past a bound:
+            # AUTO runs on past a UZSTOP it does not locate (a 2-mode locus ran to R1 = 1
+            # on a map to 0.25).  A locus that turns just past a bound and comes back (the
+            # slider-crank's J2 locus turns at R1 = 0.2002 on a map to 0.2) is kept.
+            outside = ~np.all(np.isfinite(cols), axis=0)
+            for column, name in ((cols[0], entry.homotopy), (cols[1], entry.continuation)):
+                lo, hi = bounds[name]
+                pad = LOCUS_OVERSHOOT * (hi - lo)
+                with np.errstate(invalid="ignore"):
+                    outside |= (column < lo - pad) | (column > hi + pad)
+            bad = np.flatnonzero(outside)
+            n = int(bad[0]) if len(bad) else len(cols[0])
             pieces.append((sign, *(c[:n] for c in cols)))
     bw = [p for p in pieces if p[0] < 0]
     fw = [p for p in pieces if p[0] > 0]
