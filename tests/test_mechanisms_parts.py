@@ -50,15 +50,23 @@ SPEC_VARIANTS = ["slider_crank", "slider_crank_3mode", "slider_crank_exact", "fo
 
 
 @pytest.mark.parametrize("name", SPEC_VARIANTS)
-def test_paper_mechanisms_from_parts_generate_the_hand_written_c_and_func_to_1e12(name, auto_install, tmp_path):
-    # Byte-identical C (hence the same AUTO runs and events), and FUNC compiled from both
-    # at 20 seeded random states: equal to 1e-12 (issue 12).
+def test_paper_mechanisms_from_parts_generate_the_hand_written_c(name):
+    # Byte-identical C: the same AUTO runs, hence the same events (issue 12).
     entry = catalog_entry(name)
     hand = {v[0]: v[2] for v in VARIANTS}[name]()
-    texts = {}
-    for tag, mech in (("parts", entry.build(**entry.kwargs)), ("hand", hand)):
-        texts[tag] = render_c(derive_eom(mech), entry.spec)
-    assert texts["parts"] == texts["hand"]
+    texts = [render_c(derive_eom(mech), entry.spec) for mech in (entry.build(**entry.kwargs), hand)]
+    assert texts[0] == texts[1]
+
+
+@pytest.mark.parametrize("name", ["slider_crank_exact", "four_bar_crossed"])
+def test_paper_mechanisms_from_parts_have_the_hand_written_func_to_1e12(name, auto_install, tmp_path):
+    # FUNC compiled from both at 20 seeded random states: equal to 1e-12 (issue 12).  With
+    # byte-identical C this holds by construction; it is kept as the issue's check should
+    # the printing of the two ever part.
+    entry = catalog_entry(name)
+    hand = {v[0]: v[2] for v in VARIANTS}[name]()
+    texts = {tag: render_c(derive_eom(mech), entry.spec)
+             for tag, mech in (("parts", entry.build(**entry.kwargs)), ("hand", hand))}
     eom = derive_eom(hand)
     layout = layout_of(eom)
     funcs = {}
