@@ -228,10 +228,14 @@ def _summary(study: FollowerStudy, S3_values, R1_values) -> list[str]:
             new = [o for o in offsets if o.share < 0.5]
             kept = [o for o in offsets if o.share >= 0.5]
             far = max((o.max_dV for o in kept if o.max_dV is not None), default=None)
-            lines.append(f"  Boundaries: {len(offsets)} loci; {len(kept)} follow a locus of the rigid map (at most "
-                         f"{_f(far, '.4f')} apart in V where they do), {len(new)} are new: "
-                         + (", ".join(f"{o.type} over V = {o.V_range[0]:.3f}..{o.V_range[1]:.3f}" for o in new)
-                            or "none") + ".")
+            text = (f"  Boundaries: {len(offsets)} loci; {len(kept)} follow a locus of the rigid map (at most "
+                    f"{_f(far, '.4f')} apart in V where they do), {len(new)} are new")
+            if new:
+                kinds = {t: sum(1 for o in new if o.type == t) for t in ("LP", "PD")}
+                text += (" (" + ", ".join(f"{n} {t}" for t, n in kinds.items() if n) + f") over V = "
+                         f"{min(o.V_range[0] for o in new):.3f}..{max(o.V_range[1] for o in new):.3f} (the table "
+                         "below lists each)")
+            lines.append(text + ".")
     return lines
 
 
