@@ -149,3 +149,23 @@ def test_user_model_edited_between_two_calls_of_one_session_is_derived_anew(rock
     rocker_file.write_text(ROCKER.replace('parameter("M2", 0.5', 'parameter("M2", 0.7'))
     second = prepare_model(name, auto_install, cache_dir=tmp_path / "cache")
     assert second.parameters.defaults["M2"] == 0.7 and second.content_hash != first.content_hash
+
+
+@pytest.mark.auto
+def test_example_crank_rocker_goes_through_boundaries_cascade_and_simulate(tmp_path, auto_install):
+    # Every command takes the file's function as its model (issue 12, part 4).
+    model = f"{EXAMPLE}:build"
+    runs = {
+        "boundaries": ["boundaries", model, "--R1", "0.12:0.2", "--seeds", "2", "--V-min", "0.2", "--V-max", "0.3",
+                       "--amp-max", "0.25", "--out", "b"],
+        "cascade": ["cascade", model, "--set", "R1=0.16", "--V-min", "0.55", "--V-max", "0.65", "--levels", "1",
+                    "--amp-max", "0.25", "--out", "c"],
+        "simulate": ["simulate", model, "--set", "R1=0.16", "--V", "0.22:0.26:0.02", "--turns", "40",
+                     "--transient", "10", "--no-auto", "--out", "s"],
+    }
+    for what, args in runs.items():
+        proc = _flexmech(*args, cwd=tmp_path)
+        assert proc.returncode == 0, f"{what}: {proc.stderr}"
+    cascade = json.loads((tmp_path / "c" / "cascade.json").read_text())
+    assert [b["period"] for b in cascade["branches"]][:2] == [1, 2], cascade["branches"]
+    assert (tmp_path / "b" / "loci.csv").is_file() and (tmp_path / "s" / "poincare.csv").is_file()
