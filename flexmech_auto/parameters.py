@@ -186,12 +186,6 @@ def check_slider_crank(a1: float, a2: float, e: float = 0.0, labels: Mapping[str
                          f"but a1 + |e| = {float(a1) + abs(float(e)):g} >= a2 = {float(a2):g}")
 
 
-# Geometric checks a mechanism's parameters must pass besides their ranges, by name.
-GEOMETRY_CHECKS = {
-    "four_bar": lambda p: check_four_bar(p["R1"], p["R3"], p["R4"]),
-}
-
-
 def _four_bar_loop(lengths: dict, labels: dict) -> None:
     a2 = "L" if "L" in lengths else "a2"
     check_four_bar(lengths["a1"], lengths["a3"], lengths["a4"], coupler=lengths[a2], labels=labels)
@@ -225,7 +219,7 @@ class ParameterTable:
 
     mechanism: str
     ranges: tuple
-    geometry: str | tuple | None = None
+    geometry: tuple | None = None
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -256,8 +250,6 @@ class ParameterTable:
         for r in self.ranges:
             if r.name in values:
                 resolved[r.name] = r.check(values[r.name])
-        if isinstance(self.geometry, tuple):
+        if self.geometry is not None:
             _loop_check(self.geometry, resolved)
-        elif self.geometry is not None:
-            GEOMETRY_CHECKS[self.geometry](resolved)
         return resolved

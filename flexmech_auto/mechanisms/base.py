@@ -271,14 +271,9 @@ class Mechanism:
         raise ValueError(f"unknown parameter {name!r} for mechanism {self.name}; "
                          f"known parameters: {', '.join(self.parameter_names)}")
 
-    # Name of the geometric check of `flexmech_auto.parameters.GEOMETRY_CHECKS` its
-    # parameters must pass, if any (a subclass sets it).
-    GEOMETRY = None
-
     def parameter_table(self) -> ParameterTable:
         """The parameters as plain data (no SymPy), with the mechanism's geometric check."""
-        geometry = self.geometry if self.geometry is not None else self.GEOMETRY
-        return ParameterTable(self.name, tuple(p.range for p in self.parameters), geometry)
+        return ParameterTable(self.name, tuple(p.range for p in self.parameters), self.geometry)
 
     def validate(self, values: Mapping[str, float]) -> dict[str, float]:
         """Check parameter values and complete them with the defaults.

@@ -13,16 +13,14 @@ from flexmech_auto.mechanisms.base import Mechanism, Parameter, frame_velocity, 
 # Shared with the slider-crank: the modal coordinate names and the energy tidying.
 from .hand_slider_crank import _modal_names, _tidy_energy
 
-__all__ = ["four_bar", "check_four_bar", "FourBarMechanism", "MODULE_ORIGIN", "BRANCHES"]
+__all__ = ["four_bar", "check_four_bar", "MODULE_ORIGIN", "BRANCHES"]
 
 MODULE_ORIGIN = "flexmech_auto.mechanisms.four_bar"
 BRANCHES = ("open", "crossed")
 
 
-class FourBarMechanism(Mechanism):
-    """A `Mechanism` whose `validate` also checks the link lengths (`check_four_bar`)."""
-
-    GEOMETRY = "four_bar"
+# Its validate checks the link lengths (check_four_bar), as the parts-built four-bar's.
+_GEOMETRY = ("four_bar", (("a1", "R1"), ("L", "1"), ("a3", "R3"), ("a4", "R4")))
 
 
 def four_bar(n_modes: int = 1, direction: int = 1, branch: str = "open") -> Mechanism:
@@ -96,7 +94,7 @@ def four_bar(n_modes: int = 1, direction: int = 1, branch: str = "open") -> Mech
 
     Returns
     -------
-    FourBarMechanism
+    Mechanism
         Independent coordinates ``(gamma,)`` or ``(gamma1, ..., gamman)``; dependent
         ``(phi2, phi3)``; parameters ``R1, V, M, mu1, R3, R4``; time symbol ``u``.  Its
         `validate` also applies `check_four_bar`.
@@ -195,7 +193,7 @@ def four_bar(n_modes: int = 1, direction: int = 1, branch: str = "open") -> Mech
         name += "_cw"
     if branch != "open":
         name += f"_{branch}"
-    return FourBarMechanism(
+    return Mechanism(
         name=name,
         time=u,
         independent=gammas,
@@ -206,6 +204,7 @@ def four_bar(n_modes: int = 1, direction: int = 1, branch: str = "open") -> Mech
         holonomic_constraints=constraints,
         assembly_guess=(phi2_rigid, phi3_rigid),
         parameters=parameters,
+        geometry=_GEOMETRY,
         origin=f"{MODULE_ORIGIN}:four_bar(n_modes={n_modes}, direction={d}, branch={branch!r})",
         description=(
             "Four-bar linkage with a flexible pinned-pinned coupler "
