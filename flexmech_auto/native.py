@@ -14,7 +14,8 @@ from typing import Sequence
 
 import numpy as np
 
-from .runner import AutoInstall, _build_key, _publish, _run_tool
+from .runner import AutoInstall
+from .runner.build import build_key, publish, run_tool
 
 # getp() lives in AUTO's Fortran library; a FUNC loaded outside AUTO (tests, benchmarks)
 # never calls PVLS, so a stub that returns NaN is enough to link.
@@ -42,7 +43,7 @@ def build_shared_library(
     includes = [Path(d).resolve() for d in include_dirs]
     if install is not None:
         includes.append(install.include_dir)
-    cache = Path(cache_dir).resolve() / f"{source.stem}-so-{_build_key(sources, includes, _GETP_STUB + cc)}"
+    cache = Path(cache_dir).resolve() / f"{source.stem}-so-{build_key(sources, includes, _GETP_STUB + cc)}"
     lib = cache / f"lib{source.stem}.so"
     if lib.is_file():
         return lib
@@ -53,8 +54,8 @@ def build_shared_library(
     stub.write_text(_GETP_STUB)
     cmd = [cc, "-O2", "-std=gnu99", "-shared", "-fPIC", *[f"-I{d}" for d in includes],
            *map(str, sources), str(stub), "-lm", "-o", str(tmp / lib.name)]
-    _run_tool(cmd, tmp, f"building a shared library of {source.name}")
-    return _publish(tmp, cache, lib)
+    run_tool(cmd, tmp, f"building a shared library of {source.name}")
+    return publish(tmp, cache, lib)
 
 
 class NativeFunc:

@@ -5,7 +5,9 @@ The paper's printed numbers used below are copied into flexmech_auto.physical.EX
 with their source; this file reads no file of the paper.
 """
 import doctest
+import importlib
 import math
+import pkgutil
 
 import numpy as np
 import pytest
@@ -30,8 +32,11 @@ def rig():
 
 
 def test_module_doctests_pass():
-    result = doctest.testmod(physical)
-    assert result.attempted >= 6 and result.failed == 0
+    # the package and each of its modules (units, nondimensional, rig, experiment)
+    modules = [physical] + [importlib.import_module(f"{physical.__name__}.{m.name}")
+                            for m in pkgutil.iter_modules(physical.__path__)]
+    results = [doctest.testmod(m) for m in modules]
+    assert sum(r.attempted for r in results) >= 6 and sum(r.failed for r in results) == 0
 
 
 # --- the sec. 4.1.2 apparatus --------------------------------------------------------------

@@ -13,11 +13,13 @@ eigenvalues or Floquet multipliers in ``read_fort9(d).by_label(lab)``; every poi
 or not, is ``read_fort9(d).find(branch.number, pt)``.
 """
 
-from .constants import (AUTO_DEFAULTS, Constants, format_constants, parse_constants, read_constants,
-                        write_constants)
+from .constants import Constants, parse_constants, read_constants
+from .constants_keys import AUTO_DEFAULTS
+from .constants_write import format_constants, write_constants
 from .errors import ParseError
 from .fort7 import Branch, parse_fort7, read_fort7
-from .fort8 import Solution, SolutionHeader, parse_fort8, read_fort8
+from .fort8 import parse_fort8, read_fort8
+from .fort8_solution import Solution, SolutionHeader
 from .fort9 import Diagnostics, PointDiagnostics, parse_fort9, read_fort9
 from .labels import PointType, point_type, type_name
 from .number_format import parse_number

@@ -161,7 +161,7 @@ _TEN, _HUNDRED, _TEN_TO_8 = _U(10), _U(100), _U(10 ** 8)
 _SIGN_SHIFT = _U(_EXP_SIGN_SHIFT)
 
 
-def _decode_canonical(A: np.ndarray, B: np.ndarray, C: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def decode_canonical(A: np.ndarray, B: np.ndarray, C: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Values of fields given as their words A, B, C (1-d uint64 arrays, see above),
     and a mask of the fields in canonical ES19.10E3 form with an exactly representable
     scale.
@@ -274,7 +274,7 @@ def decode_fields(view: np.ndarray, *, origin: np.ndarray | None = None,
         if k > len(rows):
             rows = np.empty((k, FIELD_WIDTH), np.uint8)
         np.copyto(rows[:k].reshape(sub.shape), sub)
-        values, good = _decode_canonical(*(rows[:k, a:a + 8].view("<u8")[:, 0] for a in (0, 8, 11)))
+        values, good = decode_canonical(*(rows[:k, a:a + 8].view("<u8")[:, 0] for a in (0, 8, 11)))
         if not good.all():
             _decode_others(sub, np.flatnonzero(~good), values, origin)
         out[box] = values.reshape(sub.shape[:-1])

@@ -296,7 +296,7 @@ def test_bulk_number_decoder_is_bit_identical_to_float():
 def test_bulk_number_decoder_never_accepts_a_corrupted_field():
     # one byte of real AUTO fields replaced by anything: what the fast kernel accepts as
     # canonical must be exactly what float() reads from the same 19 characters
-    from flexmech_auto.fortfiles.number_format import _decode_canonical
+    from flexmech_auto.fortfiles.number_format import decode_canonical
 
     lines = [x for x in lines_of(FRC)[1:82]]
     fields = np.frombuffer("".join(x[4:4 + 95] for x in lines).encode(), np.uint8).reshape(-1, 19)
@@ -304,7 +304,7 @@ def test_bulk_number_decoder_never_accepts_a_corrupted_field():
     corrupt = np.repeat(fields, 400, axis=0).copy()
     corrupt[np.arange(len(corrupt)), rng.integers(0, 19, len(corrupt))] = rng.integers(0, 256, len(corrupt))
     words = [np.ascontiguousarray(corrupt[:, a:a + 8]).view("<u8").ravel() for a in (0, 8, 11)]
-    values, good = _decode_canonical(*words)
+    values, good = decode_canonical(*words)
     assert 0 < good.sum() < len(good)
     for i in np.flatnonzero(good):
         token = corrupt[i].tobytes()
