@@ -28,7 +28,9 @@ from pathlib import Path
 
 import numpy as np
 
-from flexmech_auto.pipeline import CSRC, CSRC_SOURCES, compute_boundaries, prepare_model
+from flexmech_auto.codegen.support import CSRC, CSRC_SOURCES
+from flexmech_auto.maps.boundaries import compute_boundaries
+from flexmech_auto.continuation.model import prepare_model
 from flexmech_auto.native import NativeFunc, build_shared_library
 from flexmech_auto.runner import AutoInstall
 

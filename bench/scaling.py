@@ -34,7 +34,9 @@ from pathlib import Path
 
 import numpy as np
 
-from flexmech_auto.pipeline import compute_curve, prepare_model, run_sweep
+from flexmech_auto.continuation.curve import compute_curve
+from flexmech_auto.continuation.model import prepare_model
+from flexmech_auto.maps.sweep import run_sweep
 from flexmech_auto.runner import AutoInstall
 
 SWEEP_VALUES = {"M": 2.0, "mu1": 0.085}

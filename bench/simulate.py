@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from flexmech_auto.pipeline import compute_curve
+from flexmech_auto.continuation.curve import compute_curve
 from flexmech_auto.plotting_time import plot_bifurcation
 from flexmech_auto.simulation import compute_simulation
 

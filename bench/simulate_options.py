@@ -36,7 +36,8 @@ from pathlib import Path
 import numpy as np
 
 from flexmech_auto.native import _GETP_STUB
-from flexmech_auto.pipeline import CSRC, CSRC_SOURCES, prepare_model
+from flexmech_auto.codegen.support import CSRC, CSRC_SOURCES
+from flexmech_auto.continuation.model import prepare_model
 from flexmech_auto.runner import AutoInstall
 from flexmech_auto.simulation import DEFAULT_ATOL, DEFAULT_RTOL, TurnIntegrator, integrator_library
 

@@ -19,7 +19,9 @@ from pathlib import Path
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from flexmech_auto.pipeline import CSRC, CSRC_SOURCES, compute_curve, prepare_model
+from flexmech_auto.codegen.support import CSRC, CSRC_SOURCES
+from flexmech_auto.continuation.curve import compute_curve
+from flexmech_auto.continuation.model import prepare_model
 from flexmech_auto.native import NativeFunc, build_shared_library
 from flexmech_auto.runner import AutoInstall
 
@@ -119,9 +121,9 @@ def run() -> dict:
     try:
         # AUTO, compile included: a fresh cache, so derive + render + compile + link + run.
         t0 = time.perf_counter()
-        import flexmech_auto.pipeline as pipeline
+        from flexmech_auto.continuation.model import clear_model_cache
 
-        pipeline._MODEL_CACHE.clear()
+        clear_model_cache()
         model = prepare_model("slider_crank", install, cache_dir=work / "cache")
         t_prepare = time.perf_counter() - t0
         t0 = time.perf_counter()

@@ -51,10 +51,11 @@ from pathlib import Path
 
 import numpy as np
 
-from flexmech_auto.codegen.constants import homotopy_constants, sweep_constants
+from flexmech_auto.continuation.constants import homotopy_constants, sweep_constants
 from flexmech_auto.fortfiles import read_constants, read_fort7, read_fort8
-from flexmech_auto.pipeline import CSRC, CSRC_SOURCES, prepare_model
-from flexmech_auto.relocation import write_constants
+from flexmech_auto.codegen.support import CSRC, CSRC_SOURCES
+from flexmech_auto.continuation.model import prepare_model
+from flexmech_auto.continuation.constants import write_constants
 from flexmech_auto.runner import AutoInstall, Toolchain, build_executable, run_auto
 
 MODEL = "slider_crank"
@@ -146,12 +147,12 @@ def mark(name):
     marks.append([name, time.time()])
 import flexmech_auto.cli as cli
 mark("import flexmech_auto.cli")
-import flexmech_auto.pipeline as pipeline
+import flexmech_auto.continuation.curve as pipeline
 try:                                  # the CLI may reach compute_curve through the Python API
     import flexmech_auto.api as api
 except ImportError:
     api = None
-mark("import flexmech_auto.pipeline and .api (numpy, the analysis)")
+mark("import flexmech_auto.continuation.curve and .api (numpy, the analysis)")
 real_curve = pipeline.compute_curve
 def compute_curve(*args, **kwargs):
     mark("argument parsing, AutoInstall.locate, warm-up thread start")

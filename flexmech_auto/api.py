@@ -21,7 +21,6 @@ length, V = crank speed / the rod's first pinned-pinned bending frequency, M = s
 from __future__ import annotations
 
 import os
-import sys
 import tempfile
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -32,20 +31,15 @@ import numpy as np
 from .analysis.boundaries import BoundaryPoint, Locus
 from .analysis.resonance import Event, RejectedLabel, ResonanceCurve, Unresolved
 from .analysis.zones import Band, map_bands
-from .codegen.catalog import catalog_entry, model_name
-from .pipeline import (DEFAULT_AMP_MAX, DEFAULT_BOUNDARY_SEEDS, Boundaries, compute_boundaries, compute_curve,
-                       crank_length_grid, seed_crank_lengths)
-from .pipeline import load_curve as _load_curve
+from .catalog import catalog_entry, model_name
+from .continuation import store
+from .continuation.curve import DEFAULT_AMP_MAX, compute_curve
+from .maps.boundaries import (DEFAULT_BOUNDARY_SEEDS, Boundaries, compute_boundaries, crank_length_grid,
+                              seed_crank_lengths)
+from .progress import sink
 from .runner import AutoInstall
 
 Progress = Callable[[str], None] | bool | None
-
-
-def _say(progress: Progress) -> Callable[[str], None] | None:
-    """True: progress lines on stderr (as the `flexmech` command); False or None: quiet."""
-    if progress is True:
-        return lambda message: print(message, file=sys.stderr, flush=True)
-    return progress or None
 
 
 def _install(auto_dir: str | os.PathLike | None) -> AutoInstall:
@@ -162,7 +156,7 @@ class BoundaryMap:
     fills: tuple
     missed: list[BoundaryPoint]
     out: Path | None = None
-    result: Boundaries | None = None     # the pipeline's own record (cases, raw files)
+    result: Boundaries | None = None     # maps.boundaries' own record (cases, raw files)
 
     def plot(self, ax=None, label_R1: float | None = None):
         """The zones shaded between their loci, the loci and the curves' events (paper
@@ -228,7 +222,7 @@ def curve(model: str, *, V_min: float = 0.1, V_max: float = 1.35, amp_max: float
     try:
         data = compute_curve(model_name(model, modes, kinematics), parameters, V_min, V_max, where,
                              amp_max=amp_max,
-                             install=_install(auto_dir), progress=_say(progress), workers=workers)
+                             install=_install(auto_dir), progress=sink(progress), workers=workers)
     finally:
         if tmp is not None:
             tmp.cleanup()
@@ -237,7 +231,7 @@ def curve(model: str, *, V_min: float = 0.1, V_max: float = 1.35, amp_max: float
 
 def load_curve(out: str | os.PathLike) -> Curve:
     """A curve back from the directory a `curve` call (or ``flexmech curve``) wrote."""
-    return Curve(_load_curve(out), Path(out))
+    return Curve(store.load_curve(out), Path(out))
 
 
 def boundaries(model: str, *, R1: tuple[float, float] = (0.01, 0.25), V_min: float = 0.2, V_max: float = 1.4,
@@ -301,7 +295,7 @@ def boundaries(model: str, *, R1: tuple[float, float] = (0.01, 0.25), V_min: flo
         result = compute_boundaries(model_name(model, modes, kinematics), parameters, seed_list, V_min, V_max,
                                     where,
                                     amp_max=amp_max, workers=workers, install=_install(auto_dir),
-                                    progress=_say(progress), scheduler=scheduler, R1_range=(lo, hi),
+                                    progress=sink(progress), scheduler=scheduler, R1_range=(lo, hi),
                                     sweep_values=grid, fill=fill)
     finally:
         if tmp is not None:
@@ -317,7 +311,7 @@ def boundaries(model: str, *, R1: tuple[float, float] = (0.01, 0.25), V_min: flo
 @dataclass(frozen=True)
 class CascadeMap:
     """A period-doubling cascade: the period-1 curve and the branches born at its flips,
-    theirs, ... (`cascade.compute_cascade`).
+    theirs, ... (`maps.cascade.compute_cascade`).
 
     Attributes
     ----------
@@ -360,13 +354,13 @@ def cascade(model: str, *, V_min: float = 0.1, V_max: float = 1.35, levels: int 
 
     Other parameters are as in `curve`.
     """
-    from .cascade import compute_cascade
+    from .maps.cascade import compute_cascade
 
     where, tmp = _in(out, "cascade")
     try:
         result = compute_cascade(model_name(model, modes, kinematics), parameters, V_min, V_max, where,
                                  levels=levels,
-                                 amp_max=amp_max, install=_install(auto_dir), progress=_say(progress),
+                                 amp_max=amp_max, install=_install(auto_dir), progress=sink(progress),
                                  workers=workers)
     finally:
         if tmp is not None:
@@ -396,7 +390,7 @@ def simulate(model: str, *, V, turns: int = 300, transient: int = 100, direction
     if not speeds or min(speeds) <= 0:
         raise ValueError(f"V takes crank speeds > 0, got {V!r}")
     where, tmp = _in(out, "simulate")
-    say = _say(progress)
+    say = sink(progress)
     try:
         curve_dirs = [Path(d) for d in curves or []]
         if overlay and not curve_dirs:
@@ -404,8 +398,7 @@ def simulate(model: str, *, V, turns: int = 300, transient: int = 100, direction
                                  install=_install(auto_dir), progress=say)
             curve_dirs = [where / "curve"]
             for u in data.unresolved:
-                if say:
-                    say(f"warning: a {u.kind} between V = {u.V[0]:.6g} and {u.V[1]:.6g} was not located: {u.reason}")
+                say(f"warning: a {u.kind} between V = {u.V[0]:.6g} and {u.V[1]:.6g} was not located: {u.reason}")
         return compute_simulation(model, parameters, speeds, where, turns=turns, transient=transient,
                                   directions=tuple(directions), workers=workers, curve_dirs=curve_dirs,
                                   install=_install(auto_dir), progress=say)

@@ -20,21 +20,12 @@ from __future__ import annotations
 
 import argparse
 import gc
-import math
 import sys
 import threading
 from pathlib import Path
 
 from . import __version__
 from .runner import AutoError, AutoInstall
-
-
-def write_text_atomic(path, text):
-    """pipeline.write_text_atomic, imported when first used (the pipeline imports sympy,
-    which `flexmech info` does not need)."""
-    from .pipeline import write_text_atomic as write
-
-    write(path, text)
 
 
 def _parse_sets(items: list[str]) -> dict[str, float]:
@@ -71,8 +62,8 @@ def _cmd_build_auto(args: argparse.Namespace) -> int:
 
 
 def _cmd_generate(args: argparse.Namespace) -> int:
-    from .codegen.catalog import CATALOG
-    from .codegen.write import write_model
+    from .catalog import CATALOG
+    from .generate import write_model
 
     names = sorted(CATALOG) if args.all else args.models
     if not names:
@@ -272,139 +263,28 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
-def _cmd_experiment(args: argparse.Namespace) -> int:
-    from .physical import paper_experiment_rig
-    from .pipeline import compute_experiment, experiment_table
-    from .plotting import plot_experiment
-
-    install = AutoInstall.locate(args.auto_dir)
-    out = Path(args.out)
-    cases = compute_experiment(out, M=args.M, install=install, workers=args.workers)
-    plot_experiment(cases, paper_experiment_rig(), out / "fig6_resonance_curves_rpm.png",
-                    "Slider-crank apparatus of sec. 4.1.2 (M = 9.2, 38 Hz rod), paper Fig. 6")
-    for case in cases:
-        _warn_unresolved(case.curve, f" {case.crank_length_in:g} in crank:")
-    csv, md = experiment_table(cases)
-    if args.cascade_levels:
-        md += "\n" + _experiment_cascade(cases, out, args.cascade_levels, install, args.workers)
-    write_text_atomic(out / "events_vs_paper.csv", csv)
-    write_text_atomic(out / "events_vs_paper.md", md)
-    print(md)
-    print(f"wrote {out / 'fig6_resonance_curves_rpm.png'}, {out / 'events_vs_paper.md'}"
-          + (f", {out / 'cascade_1in_rpm.png'}" if args.cascade_levels else ""))
+def _report_study(study) -> int:
+    """A study's unresolved changes as warnings, its table, and the files it wrote."""
+    for label, curve in study.curves:
+        _warn_unresolved(curve, f" {label}:")
+    print(study.text)
+    print("wrote " + ", ".join(str(p) for p in study.files))
     return 0
 
 
-# The 1 in crank's cascade is computed over this window of crank speed [rpm]: around the
-# paper's "period-doubling cascade ... expected near 780 rpm" (section 4.1.2).
-CASCADE_RPM = (700.0, 860.0)
+def _cmd_experiment(args: argparse.Namespace) -> int:
+    from .studies.experiment import experiment_study
 
-
-def _experiment_cascade(cases, out: Path, levels: int, install, workers) -> str:
-    """The period-doubling cascade of the 1 in crank near 780 rpm, in rpm: its figure
-    (cascade_1in_rpm.png, the paper's 780 rpm marked) and a paragraph for the table."""
-    from .cascade import compute_cascade
-    from .physical import INCH, PAPER_MU1, paper_experiment_rig
-    import numpy as np
-
-    from .plotting import plot_cascade
-
-    rig = paper_experiment_rig()
-    case = next(c for c in cases if abs(c.crank_length_in - 1.0) < 1e-9)
-    values = {k: v for k, v in case.curve.parameters.items() if k in ("M", "F")}
-    values.update(R1=case.R1, mu1=PAPER_MU1)
-    lo, hi = (rig.V_from_rpm(r) for r in CASCADE_RPM)
-    result = compute_cascade("slider_crank", values, lo, hi, out / "cascade_1in", levels=levels, install=install,
-                             workers=workers)
-    plot_cascade(result.branches, out / "cascade_1in_rpm.png",
-                 f"1 in crank (R1 = {case.R1:.4f}, M = {values['M']:g}): period doubling near 780 rpm",
-                 x_scale=rig.rpm_from_V(1.0), y_scale=rig.deflection(1.0, "in"), xlabel="crank speed [rpm]",
-                 ylabel="mid-span rod deflection [in]", marks=((780.0, "paper: cascade expected near 780 rpm"),))
-    lines = [f"Period-doubling cascade of the 1 in crank between {CASCADE_RPM[0]:g} and {CASCADE_RPM[1]:g} rpm "
-             f"(`cascade_1in/`, `cascade_1in_rpm.png`); the paper: \"a period-doubling cascade is expected\" "
-             f"near 780 rpm.", ""]
-    for b in result.branches:
-        flips = [e for e in b.curve.events if e.type == "PD"]
-        stable = "stable somewhere" if b.curve.stable.any() else "unstable throughout"
-        lines.append(f"- branch {b.number}, period {b.period}" + (
-            f", born at the flip at {rig.rpm_from_V(b.origin.V):.1f} rpm" if b.origin is not None else "")
-            + f" ({stable}): flips at " + (", ".join(f"{rig.rpm_from_V(e.V):.1f}" for e in flips) or "none")
-            + " rpm")
-    for seq in result.sequences:
-        rpm = [rig.rpm_from_V(v) for v in seq.V]
-        lines.append(f"- successive flips, periods {'-'.join(str(p) for p in seq.periods)}: "
-                     + ", ".join(f"{r:.1f}" for r in rpm) + " rpm; Feigenbaum ratios "
-                     + (", ".join(f"{d:.3g}" for d in seq.deltas) or "(one pair: 4.669 assumed)")
-                     + (f"; a converging cascade, accumulating near {rig.rpm_from_V(seq.V_accumulation):.1f} rpm"
-                        if seq.converging else "; not a converging cascade (the flips do not close in on one speed)"))
-    cascades = [seq for seq in result.sequences if seq.converging]
-    lines.append("")
-    if cascades:
-        for seq in cascades:
-            at = rig.rpm_from_V(seq.V_accumulation)
-            below = [e for e in result.branches[0].curve.events if e.type == "PD" and e.V < seq.V_accumulation]
-            text = (f"What this says of the paper's sentence: the computed period-doubling cascade closes in on "
-                    f"{at:.0f} rpm ({(at - 780.0) / 780.0:+.1%} from the paper's 780), its flips following one "
-                    f"another from {rig.rpm_from_V(seq.V[0]):.0f} rpm as the speed comes down.")
-            for e in below:
-                born = next((b for b in result.branches if b.origin is e), None)
-                near = None
-                if born is not None and len(born.curve.V):
-                    k = int(np.argmin(np.abs(born.curve.V - e.V)))
-                    near = bool(born.curve.stable[k])
-                text += (f" Run up in speed from below, the period-1 orbit loses stability first at its flip at "
-                         f"{rig.rpm_from_V(e.V):.1f} rpm, below the cascade"
-                         + ("" if near is None else ", where the period-2 orbit born is "
-                            + ("stable (a supercritical flip)." if near else "unstable (a subcritical flip: no "
-                               "stable period-2 orbit takes over there)."))
-                         )
-            lines.append(text)
-    else:
-        lines.append("What this says of the paper's sentence: no converging cascade was found in this window.")
-    return "\n".join(lines) + "\n"
+    return _report_study(experiment_study(Path(args.out), M=args.M, cascade_levels=args.cascade_levels,
+                                          install=AutoInstall.locate(args.auto_dir), workers=args.workers))
 
 
 def _cmd_four_bar_study(args: argparse.Namespace) -> int:
     """Paper section 4.2: Fig. 8 (R1 = 0.04, 0.08), Fig. 9 (R1-V boundaries), Fig. 10 (R3)."""
-    from .analysis.zones import map_bands
-    from .pipeline import compute_boundaries, compute_curve
-    from .plotting import plot_boundaries, plot_resonance_curves
-    from .reference import FOUR_BAR_FIG8, FOUR_BAR_FIG10
+    from .studies.paper import four_bar_study
 
-    install = AutoInstall.locate(args.auto_dir)
-    out = Path(args.out)
-    conventions = "counter-clockwise crank, open assembly (B above the ground line)"
-    fig8 = []
-    for R1 in FOUR_BAR_FIG8["R1"]:
-        values = {**FOUR_BAR_FIG8["fixed"], "R1": R1}
-        fig8.append(compute_curve("four_bar", values, 0.1, 1.35, out / "fig8" / f"R1_{R1:g}", install=install))
-    plot_resonance_curves(fig8, out / "fig8_resonance_curves.png",
-                          f"Four-bar, R3 = 0.7, R4 = 0.9, M = 2, mu1 = 0.01 (paper Fig. 8)\n{conventions}",
-                          labels=[f"R1 = {c.parameters['R1']:g}" for c in fig8])
-    grid = [round(0.01 * k, 10) for k in range(1, 13)]
-    bounds = compute_boundaries("four_bar", FOUR_BAR_FIG8["fixed"], grid, 0.2, 1.35, out / "fig9_boundaries",
-                                workers=args.workers, install=install)
-    bands = map_bands(bounds.curves, bounds.loci, (grid[0], grid[-1]), (0.2, 1.35))
-    plot_boundaries(bounds, bands, out / "fig9_boundaries.png",
-                    f"Four-bar instability zones, R3 = 0.7, R4 = 0.9, M = 2 (paper Fig. 9)\n{conventions}", label_R1=0.08)
-    fig10 = []
-    for R3 in FOUR_BAR_FIG10["R3"]:
-        values = {**FOUR_BAR_FIG10["fixed"], "R3": R3}
-        fig10.append(compute_curve("four_bar", values, 0.1, 1.35, out / "fig10" / f"R3_{R3:g}", install=install))
-    plot_resonance_curves(fig10, out / "fig10_resonance_curves.png",
-                          f"Four-bar, R1 = 0.06, R4 = 0.90714, M = 0.8143 (paper Fig. 10)\n{conventions}",
-                          labels=[f"R3 = {c.parameters['R3']:g}" for c in fig10])
-    for c in fig8 + bounds.curves + fig10:
-        _warn_unresolved(c, " " + ", ".join(f"{k} = {c.parameters[k]:g}" for k in ("R1", "R3")) + ":")
-    lines = ["| figure | case | event | V | amplitude | piece |", "|---|---|---|---|---|---|"]
-    for fig, curves, key in (("8", fig8, "R1"), ("10", fig10, "R3")):
-        for c in curves:
-            for e in c.events:
-                lines.append(f"| {fig} | {key} = {c.parameters[key]:g} | {e.type} | {e.V:.5f} | {e.amplitude:.4f} | {e.piece} |")
-    write_text_atomic(out / "events.md", f"Four-bar events ({conventions}).\n\n" + "\n".join(lines) + "\n")
-    print("\n".join(lines))
-    print(f"wrote {out}/fig8_resonance_curves.png, fig9_boundaries.png, fig10_resonance_curves.png, events.md")
-    return 0
+    return _report_study(four_bar_study(Path(args.out), install=AutoInstall.locate(args.auto_dir),
+                                        workers=args.workers))
 
 
 def _cmd_modes_study(args: argparse.Namespace) -> int:
@@ -442,31 +322,10 @@ def _cmd_follower_study(args: argparse.Namespace) -> int:
 
 
 def _cmd_slider_crank_study(args: argparse.Namespace) -> int:
-    from .analysis.paper import compare_with_paper, comparison_table
-    from .pipeline import compute_curve
-    from .plotting import plot_resonance_curves
-    from .reference import SLIDER_CRANK_F, SLIDER_CRANK_M2, SLIDER_CRANK_MU1
+    """Paper section 4.1: Fig. 4 (M = 2) against the paper's speeds."""
+    from .studies.paper import slider_crank_study
 
-    install = AutoInstall.locate(args.auto_dir)
-    out = Path(args.out)
-    curves, rows = [], []
-    for R1 in (0.04, 0.08, 0.2):
-        values = {"R1": R1, "M": 2.0, "mu1": SLIDER_CRANK_MU1, "F": SLIDER_CRANK_F}
-        case = out / f"R1_{R1:g}"
-        curve = compute_curve("slider_crank", values, 0.1, 1.35, case, amp_max=0.5, install=install)
-        plot_resonance_curves([curve], case / "curve.png", f"slider-crank, M = 2, mu1 = 0.085, R1 = {R1:g}")
-        curves.append(curve)
-        _warn_unresolved(curve, f" R1 = {R1:g}:")
-        rows += compare_with_paper(curve, SLIDER_CRANK_M2)
-    fig = plot_resonance_curves(curves, out / "fig4_resonance_curves.png",
-                                "Slider-crank resonance curves, M = 2, mu1 = 0.085 (paper Fig. 4)",
-                                labels=[f"R1 = {c.parameters['R1']:g}" for c in curves])
-    csv, md = comparison_table(rows)
-    write_text_atomic(out / "events_vs_paper.csv", csv)
-    write_text_atomic(out / "events_vs_paper.md", md)
-    print(md)
-    print(f"wrote {fig}, {out / 'events_vs_paper.csv'}, {out / 'events_vs_paper.md'}")
-    return 0
+    return _report_study(slider_crank_study(Path(args.out), install=AutoInstall.locate(args.auto_dir)))
 
 
 def _study_arguments(p: argparse.ArgumentParser, V_min: float, V_max: float, what: str) -> None:

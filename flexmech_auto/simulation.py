@@ -45,12 +45,11 @@ import ctypes
 import io
 import json
 import os
-import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, Iterable, Sequence
+from typing import Iterable, Sequence
 
 import numpy as np
 
@@ -59,7 +58,10 @@ from .analysis.resonance import Event, ResonanceCurve
 from .atomic import write_text_atomic
 from .fortfiles import read_fort8, read_fort9
 from .native import build_shared_library
-from .pipeline import CSRC, CSRC_SOURCES, _cache_dir, load_curve, prepare_model
+from .codegen.support import CSRC, csrc_sources
+from .continuation.model import cache_root, prepare_model
+from .continuation.store import load_curve
+from .progress import Say, quiet, to_stderr
 from .runner import AutoInstall
 
 TWO_PI = 2.0 * np.pi
@@ -84,10 +86,6 @@ STATUS_NAMES = {0: "ok", 1: "FUNC failed (the mechanism cannot assemble, or f is
 DIRECTIONS = ("up", "down")
 
 
-def _progress_default(message: str) -> None:
-    print(message, file=sys.stderr, flush=True)
-
-
 # ----------------------------------------------------------------------------------------
 # The compiled integrator
 
@@ -95,9 +93,9 @@ def integrator_library(model, install: AutoInstall | None = None, cache_dir: Pat
     """The shared library of `model`'s FUNC with csrc/ and the turn integrator
     (csrc/fm_integrate.c), built once and cached by content."""
     install = install or AutoInstall.locate()
-    cache = Path(cache_dir or _cache_dir()) / "so"
+    cache = Path(cache_dir or cache_root()) / "so"
     return build_shared_library(model.source, cache, install=install,
-                                extra_sources=[CSRC / s for s in CSRC_SOURCES] + [CSRC / INTEGRATOR_SOURCE],
+                                extra_sources=csrc_sources(INTEGRATOR_SOURCE),
                                 include_dirs=[CSRC])
 
 
@@ -478,7 +476,7 @@ def compute_simulation(
     rtol: float = DEFAULT_RTOL,
     atol: float = DEFAULT_ATOL,
     install: AutoInstall | None = None,
-    progress: Callable[[str], None] | None = _progress_default,
+    progress: Say | None = to_stderr,
 ) -> Simulation:
     """Simulate catalog model `name` over the crank speeds `V_values`, up and/or down.
 
@@ -506,7 +504,7 @@ def compute_simulation(
     rtol, atol : float
         DOP853's tolerances.
     """
-    say = progress or (lambda m: None)
+    say = progress or quiet
     wall = time.perf_counter()
     if not 0 <= transient < turns:
         raise ValueError(f"need 0 <= transient < turns; got transient={transient}, turns={turns}")

@@ -4,7 +4,8 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from flexmech_auto.fortfiles import read_fort8, read_fort9
-from flexmech_auto.pipeline import CSRC, CSRC_SOURCES, prepare_model
+from flexmech_auto.codegen.support import CSRC, CSRC_SOURCES
+from flexmech_auto.continuation.model import prepare_model
 from flexmech_auto.native import NativeFunc, build_shared_library
 
 

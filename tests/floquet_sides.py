@@ -39,11 +39,13 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from flexmech_auto.analysis import stability
-from flexmech_auto.codegen.constants import sweep_constants
+from flexmech_auto.continuation.constants import sweep_constants
 from flexmech_auto.fortfiles import read_fort7, read_fort8, read_fort9
 from flexmech_auto.native import NativeFunc, build_shared_library
-from flexmech_auto.pipeline import CSRC, CSRC_SOURCES, compute_curve, prepare_model
-from flexmech_auto.relocation import write_constants
+from flexmech_auto.codegen.support import CSRC, CSRC_SOURCES
+from flexmech_auto.continuation.curve import compute_curve
+from flexmech_auto.continuation.model import prepare_model
+from flexmech_auto.continuation.constants import write_constants
 from flexmech_auto.runner import AutoError, AutoInstall, run_auto
 
 # Every non-trivial multiplier of both side orbits lies this far from the unit circle.

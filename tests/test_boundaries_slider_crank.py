@@ -5,9 +5,10 @@ import time
 
 import pytest
 
-from flexmech_auto import pipeline
+from flexmech_auto.maps import sweep
 from flexmech_auto.analysis.boundaries import BoundaryPoint, distance_to_locus, locus_of
-from flexmech_auto.pipeline import compute_boundaries, run_sweep
+from flexmech_auto.maps.boundaries import compute_boundaries
+from flexmech_auto.maps.sweep import run_sweep
 from flexmech_auto.reference import SLIDER_CRANK_M2
 from flexmech_auto.runner import AutoRunError
 
@@ -72,14 +73,14 @@ def test_slider_crank_sweep_reports_a_failed_case_and_keeps_the_others(auto_inst
     # One case fails inside AUTO (simulated in the sequential path, which runs the same
     # worker code in this process): it is reported with its parameters and message,
     # the others finish, and a rerun retries only the failed one.
-    real = pipeline.compute_curve
+    real = sweep.compute_curve
 
     def flaky(name, values, *args, **kwargs):
         if values["R1"] == 0.08:
             raise AutoRunError("AUTO run 'sweep' failed with exit code -6 (killed by SIGABRT)")
         return real(name, values, *args, **kwargs)
 
-    monkeypatch.setattr(pipeline, "compute_curve", flaky)
+    monkeypatch.setattr(sweep, "compute_curve", flaky)
     messages = []
     curves, cases = run_sweep("slider_crank", VALUES, (0.04, 0.08), 0.2, 1.4, tmp_path, workers=1,
                               install=auto_install, progress=messages.append)
@@ -87,7 +88,7 @@ def test_slider_crank_sweep_reports_a_failed_case_and_keeps_the_others(auto_inst
     assert "SIGABRT" in cases[1].message and len(curves) == 1
     assert any("FAILED R1 = 0.08" in m for m in messages)
     assert (tmp_path / "R1_0.08" / "failed.txt").is_file()
-    monkeypatch.setattr(pipeline, "compute_curve", real)
+    monkeypatch.setattr(sweep, "compute_curve", real)
     curves, cases = run_sweep("slider_crank", VALUES, (0.04, 0.08), 0.2, 1.4, tmp_path, workers=1,
                               install=auto_install, progress=None)
     assert [c.status for c in cases] == ["resumed", "computed"]

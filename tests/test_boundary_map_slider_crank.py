@@ -16,7 +16,7 @@ import pytest
 
 from flexmech_auto.analysis.boundaries import unstable_zones
 from flexmech_auto.analysis.zones import _edge, follow_zones
-from flexmech_auto.pipeline import compute_boundaries, seed_crank_lengths
+from flexmech_auto.maps.boundaries import compute_boundaries, seed_crank_lengths
 
 pytestmark = [pytest.mark.auto, pytest.mark.slow]
 

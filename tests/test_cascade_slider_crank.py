@@ -64,11 +64,12 @@ from scipy.integrate import solve_ivp
 from flexmech_auto.analysis import stability
 from flexmech_auto.analysis.resonance import Event, ResonanceCurve, polyline_distance
 from flexmech_auto.analysis.stability import LABEL_TOL, Counts
-from flexmech_auto.cascade import (FEIGENBAUM_DELTA, RETURN_TOL, Branch, compute_cascade, doubled_branch,
+from flexmech_auto.maps.cascade import (FEIGENBAUM_DELTA, RETURN_TOL, Branch, compute_cascade, doubled_branch,
                                    feigenbaum_sequences)
 from flexmech_auto.fortfiles import read_constants, read_fort7, read_fort8, read_fort9, write_constants
 from flexmech_auto.native import NativeFunc
-from flexmech_auto.pipeline import DEFAULT_AMP_MAX, prepare_model
+from flexmech_auto.continuation.curve import DEFAULT_AMP_MAX
+from flexmech_auto.continuation.model import prepare_model
 from flexmech_auto.runner import run_auto
 
 VALUES = {"M": 2.0, "mu1": 0.085, "R1": 0.04}

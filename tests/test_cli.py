@@ -73,7 +73,7 @@ def test_slider_crank_curve_command_writes_csv_json_png_and_raw_files(auto_insta
 
 
 def test_crank_length_sweep_grid_never_passes_its_upper_end():
-    from flexmech_auto.pipeline import crank_length_grid
+    from flexmech_auto.maps.boundaries import crank_length_grid
     assert crank_length_grid(0.01, 0.27, 0.1) == [0.01, 0.11, 0.21]
     assert crank_length_grid(0.01, 0.05, 0.01) == [0.01, 0.02, 0.03, 0.04, 0.05]
 

@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from flexmech_auto.pipeline import compute_curve
+from flexmech_auto.continuation.curve import compute_curve
 
 pytestmark = [pytest.mark.auto, pytest.mark.slow]
 

@@ -345,7 +345,7 @@ class CompiledFunc:
         from flexmech_auto.codegen.auto_c import ModelSpec, layout_of, render_c
         from flexmech_auto.eom import derive_eom
         from flexmech_auto.native import NativeFunc, build_shared_library
-        from flexmech_auto.pipeline import CSRC_SOURCES
+        from flexmech_auto.codegen.support import CSRC_SOURCES
 
         eom = derive_eom(mech)
         spec = ModelSpec(name=mech.name, origin=mech.origin, start={}, start_note="",

@@ -4,7 +4,7 @@ range, a flip zone narrower than one sweep step.  Each runs the real AUTO."""
 import numpy as np
 import pytest
 
-from flexmech_auto.pipeline import compute_curve
+from flexmech_auto.continuation.curve import compute_curve
 
 pytestmark = pytest.mark.auto
 

@@ -46,8 +46,8 @@ from floquet_sides import CaseResult, library, run_curve, run_sides
 
 from flexmech_auto.analysis import stability
 from flexmech_auto.analysis.stability import LABEL_TOL, Counts
-from flexmech_auto.codegen.catalog import catalog_entry
-from flexmech_auto.pipeline import DEFAULT_AMP_MAX
+from flexmech_auto.catalog import catalog_entry
+from flexmech_auto.continuation.curve import DEFAULT_AMP_MAX
 
 pytestmark = [pytest.mark.auto, pytest.mark.slow]
 

@@ -26,7 +26,7 @@ import numpy as np
 import pytest
 
 from flexmech_auto.physical import EXPERIMENT_EVENTS, paper_experiment_rig
-from flexmech_auto.pipeline import compute_experiment, experiment_table
+from flexmech_auto.studies.experiment import compute_experiment, experiment_table
 
 pytestmark = [pytest.mark.auto, pytest.mark.slow]
 

@@ -53,10 +53,12 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from flexmech_auto.codegen.constants import PERIODIC_DEFAULTS
+from flexmech_auto.continuation.constants import PERIODIC_DEFAULTS
 from flexmech_auto.fortfiles import read_fort8, read_fort9, solution_by_label
 from flexmech_auto.native import NativeFunc, build_shared_library
-from flexmech_auto.pipeline import CSRC, CSRC_SOURCES, compute_curve, prepare_model
+from flexmech_auto.codegen.support import CSRC, CSRC_SOURCES
+from flexmech_auto.continuation.curve import compute_curve
+from flexmech_auto.continuation.model import prepare_model
 from flexmech_auto.reference import FOUR_BAR_FIG8
 
 pytestmark = [pytest.mark.auto, pytest.mark.slow]

@@ -26,8 +26,8 @@ import pytest
 from floquet_check import check_multipliers
 from time_domain import TimeDomain, curvature_at_maximum, flip_only
 
-from flexmech_auto.codegen.constants import PERIODIC_DEFAULTS
-from flexmech_auto.pipeline import compute_curve
+from flexmech_auto.continuation.constants import PERIODIC_DEFAULTS
+from flexmech_auto.continuation.curve import compute_curve
 from flexmech_auto.reference import FOUR_BAR_FIG8, FOUR_BAR_FIG10
 
 pytestmark = [pytest.mark.auto, pytest.mark.slow]

@@ -1,103 +1,200 @@
-"""Imports go one way (STYLE.md section 1): a table of what each layer may import.
+"""The package's layers (docs/architecture.rst): data flows one way, mechanism ->
+equations -> C model -> AUTO runs -> parsed runs -> pure analysis -> settled curves ->
+maps and cascades -> studies, API, CLI.
 
-mechanisms -> eom -> codegen -> runner -> fortfiles -> analysis -> plotting/cli, with:
-fortfiles imports nothing above it, runner imports nothing from the package, plotting
-never imports codegen or the runner, and nothing imports cli.
+Every module of flexmech_auto belongs to exactly one layer of `LAYERS` (by the longest
+dotted prefix of its name) and imports, anywhere in its body (function-local imports
+included), only modules of its own layer or of layers listed before it.  No module
+imports another module's private name, and the import graph between modules has no
+cycle.
 """
 import ast
+import sys
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parent.parent / "flexmech_auto"
 
-# layer -> package layers it may import (besides itself)
-ALLOWED = {
-    "parameters": set(),
-    "mechanisms": {"parameters"},
-    "eom": {"mechanisms"},
-    "codegen": {"eom", "mechanisms"},
-    "runner": {"autobuild"},
-    "autobuild": set(),
-    "native": {"runner"},
-    "fortfiles": set(),
-    "analysis": {"fortfiles", "reference"},
-    "physical": set(),
-    "reference": set(),
-    "plotting": {"analysis", "fortfiles", "physical"},
-    "plotting_study": {"analysis", "fortfiles", "physical", "plotting"},
-    "atomic": set(),
-    "relocation": {"codegen", "runner", "fortfiles", "analysis", "atomic"},
-    "pipeline": {"mechanisms", "eom", "codegen", "runner", "fortfiles", "analysis", "physical", "reference",
-                 "atomic", "relocation", "parameters"},
-    "simulation": {"analysis", "atomic", "codegen", "fortfiles", "native", "pipeline", "runner", "parameters"},
-    "plotting_time": {"analysis", "plotting", "simulation", "fortfiles"},
-    "cascade": {"analysis", "atomic", "codegen", "pipeline", "relocation", "runner"},
-    "studies": {"pipeline", "api", "plotting", "plotting_study", "analysis", "atomic", "codegen", "runner",
-                "reference", "fortfiles", "mechanisms"},
-    "api": {"cascade", "simulation", "codegen", "runner", "analysis", "pipeline", "plotting", "physical"},
-    "cli": {"autobuild", "mechanisms", "eom", "codegen", "runner", "fortfiles", "analysis", "physical",
-            "plotting", "pipeline", "reference", "__init__", "atomic", "relocation", "api", "simulation",
-            "plotting_time", "cascade", "studies"},
-    "__init__": {"runner", "fortfiles", "mechanisms", "eom", "codegen", "analysis", "pipeline", "physical", "api"},
-    "__main__": {"cli"},
-}
+# Lowest first: each layer may import itself and the layers before it.
+LAYERS = [
+    ("base", ("atomic", "progress", "parameters", "reference", "physical", "autobuild")),
+    ("mechanisms", ("mechanisms",)),
+    ("equations", ("eom",)),
+    ("C model", ("codegen",)),
+    ("catalog", ("catalog",)),
+    ("AUTO runs", ("runner", "native")),
+    ("parsed runs", ("fortfiles",)),
+    ("pure analysis", ("analysis",)),
+    ("settled curves", ("continuation",)),
+    ("model files", ("generate",)),
+    ("maps and cascades", ("maps",)),
+    ("time domain", ("simulation",)),
+    ("figures", ("plotting", "plotting_study", "plotting_time")),
+    ("studies", ("studies",)),
+    ("API", ("api", "__init__")),
+    ("CLI", ("cli", "__main__")),
+]
+# These import nothing of the package but themselves (and what is listed with them): the
+# runner stdlib only (it builds AUTO with autobuild when asked), the readers no analysis.
+LEAVES = {"atomic": (), "progress": (), "reference": (), "autobuild": (), "physical": (), "fortfiles": (),
+          "runner": ("autobuild",)}
 
 
-def _layer(path: Path) -> str:
-    rel = path.relative_to(PACKAGE)
-    return rel.parts[0].removesuffix(".py")
+def _module_name(path: Path) -> str:
+    parts = list(path.relative_to(PACKAGE).with_suffix("").parts)
+    if parts[-1] == "__init__" and len(parts) > 1:
+        parts = parts[:-1]
+    return ".".join(parts)
 
 
-def _imported_layers(path: Path) -> set[str]:
-    tree = ast.parse(path.read_text())
-    layer_parts = path.relative_to(PACKAGE).parts
-    found = set()
+MODULES = {_module_name(p): p for p in sorted(PACKAGE.rglob("*.py"))}
+
+
+def _layer_of(module: str) -> int:
+    """Index in LAYERS of the layer owning `module` (the longest matching prefix)."""
+    best = None
+    for k, (_, prefixes) in enumerate(LAYERS):
+        for prefix in prefixes:
+            if module == prefix or module.startswith(prefix + "."):
+                if best is None or len(prefix) > best[1]:
+                    best = (k, len(prefix))
+    if best is None:
+        raise AssertionError(f"module {module!r} is in no layer of tests/test_layering.py LAYERS")
+    return best[0]
+
+
+def _resolve(module: str, node: ast.ImportFrom, is_package: bool) -> str:
+    """The absolute module (below flexmech_auto) a relative or absolute ImportFrom names."""
+    if node.level == 0:
+        return (node.module or "").removeprefix("flexmech_auto").lstrip(".")
+    base = module.split(".") if module != "__init__" else []
+    base = base if is_package else base[:-1]
+    base = base[: len(base) - (node.level - 1)] if node.level > 1 else base
+    return ".".join(base + (node.module.split(".") if node.module else []))
+
+
+def _target(name: str) -> str | None:
+    """The package module `name` (dotted, below flexmech_auto) refers to: itself, or its
+    longest prefix that is a module (a name imported from a module)."""
+    parts = name.split(".") if name else []
+    while parts:
+        if ".".join(parts) in MODULES:
+            return ".".join(parts)
+        parts = parts[:-1]
+    return "__init__" if not name else None
+
+
+def _imports(module: str, text: str | None = None):
+    """(imported module, names taken from it, line) for every package import in the
+    module (its source `text`, by default the file's), function-local ones included."""
+    path = MODULES.get(module)
+    tree = ast.parse(text if text is not None else path.read_text())
+    is_package = path is not None and path.name == "__init__.py"
     for node in ast.walk(tree):
         if isinstance(node, ast.ImportFrom):
-            if node.level == 0:
-                mod = node.module or ""
-                if mod.startswith("flexmech_auto."):
-                    found.add(mod.split(".")[1])
-                elif mod == "flexmech_auto":
-                    found.add("__init__")
+            if node.level == 0 and not (node.module or "").startswith("flexmech_auto"):
                 continue
-            # relative import: resolve against this module's package
-            base = list(layer_parts[:-1])[: len(layer_parts) - node.level]
-            target = base + (node.module.split(".") if node.module else [])
-            if target:
-                found.add(target[0].removesuffix(".py"))
-            else:  # `from . import x` at the package top: a module, or a name of __init__
-                for alias in node.names:
-                    is_module = (PACKAGE / alias.name).is_dir() or (PACKAGE / f"{alias.name}.py").is_file()
-                    found.add(alias.name if is_module else "__init__")
+            source = _resolve(module, node, is_package)
+            for alias in node.names:
+                sub = f"{source}.{alias.name}" if source else alias.name
+                if sub in MODULES:            # `from . import x`: a module
+                    yield sub, (), node.lineno
+                else:
+                    yield _target(source), (alias.name,), node.lineno
         elif isinstance(node, ast.Import):
             for alias in node.names:
-                if alias.name.startswith("flexmech_auto."):
-                    found.add(alias.name.split(".")[1])
-    return found
+                if alias.name.startswith("flexmech_auto"):
+                    yield _target(alias.name.removeprefix("flexmech_auto").lstrip(".")), (), node.lineno
+
+
+def test_every_module_is_in_a_layer():
+    for module in MODULES:
+        _layer_of(module)
+
+
+def _layer_problems(module: str, text: str | None = None) -> list[str]:
+    problems = []
+    mine = _layer_of(module)
+    for target, _, line in _imports(module, text):
+        if target is None or target == module:
+            continue
+        theirs = _layer_of(target)
+        if theirs > mine:
+            problems.append(f"{module}:{line} ({LAYERS[mine][0]}) imports {target} ({LAYERS[theirs][0]}), "
+                            "a layer above it")
+        root = module.split(".")[0]
+        if root in LEAVES and target.split(".")[0] not in (root, *LEAVES[root]):
+            problems.append(f"{module}:{line} imports {target}: {root} imports nothing of the package")
+    return problems
+
+
+def _private_problems(module: str, text: str | None = None) -> list[str]:
+    return [f"{module}:{line} imports the private name {name} of {target}"
+            for target, names, line in _imports(module, text) for name in names
+            if name.startswith("_") and not name.startswith("__")]
 
 
 def test_package_imports_go_one_way():
-    problems = []
-    for path in sorted(PACKAGE.rglob("*.py")):
-        layer = _layer(path)
-        assert layer in ALLOWED, f"{path.relative_to(PACKAGE)}: layer {layer!r} is not in the table"
-        bad = _imported_layers(path) - ALLOWED[layer] - {layer}
-        if bad:
-            problems.append(f"{path.relative_to(PACKAGE)} imports {sorted(bad)}")
+    problems = [p for module in MODULES for p in _layer_problems(module)]
     assert not problems, "\n".join(problems)
 
 
-# Third-party packages each layer may import (STYLE.md section 1): the runner stdlib only,
-# the readers numpy only, the symbolic layers sympy only.
+def test_no_module_imports_another_modules_private_name():
+    problems = [p for module in MODULES for p in _private_problems(module)]
+    assert not problems, "\n".join(problems)
+
+
+def test_package_imports_have_no_cycle():
+    graph = {m: sorted({t for t, _, _ in _imports(m) if t is not None and t != m
+                        and not (MODULES[t].name == "__init__.py" and m.startswith(t + "."))})
+             for m in MODULES}
+    state, stack, cycles = {}, [], []
+
+    def visit(m):
+        state[m] = "open"
+        stack.append(m)
+        for t in graph[m]:
+            if state.get(t) == "open":
+                cycles.append(" -> ".join(stack[stack.index(t):] + [t]))
+            elif t not in state:
+                visit(t)
+        stack.pop()
+        state[m] = "done"
+
+    for m in graph:
+        if m not in state:
+            visit(m)
+    assert not cycles, "\n".join(cycles)
+
+
+def test_the_checks_see_function_local_imports_upward_and_private():
+    # a module of the maps layer that reaches up to the studies and takes a private name
+    # of the settling step, both inside a function body: each is found, with its line
+    text = ("def f():\n    from ..studies.paper import Study\n"
+            "    from ..continuation.settle import _settle_sweep\n")
+    assert _layer_problems("maps.sweep", text) == [
+        "maps.sweep:2 (maps and cascades) imports studies.paper (studies), a layer above it"]
+    assert _private_problems("maps.sweep", text) == [
+        "maps.sweep:3 imports the private name _settle_sweep of continuation.settle"]
+    # absolute imports too, and a leaf layer may import nothing of the package
+    assert _layer_problems("runner.run", "import flexmech_auto.analysis.events\n") == [
+        "runner.run:1 (AUTO runs) imports analysis.events (pure analysis), a layer above it",
+        "runner.run:1 imports analysis.events: runner imports nothing of the package"]
+
+
+# Third-party packages each layer may import: the runner stdlib only, the readers numpy
+# only, the symbolic layers sympy (and numpy for a user's mechanism's assembly check).
 THIRD_PARTY = {
-    "runner": {"autobuild"},
+    "runner": set(),
     "autobuild": set(),
+    "atomic": set(),
+    "progress": set(),
     "fortfiles": {"numpy"},
-    "mechanisms": {"sympy"},
+    "mechanisms": {"sympy", "numpy"},
     "eom": {"sympy"},
     "physical": {"numpy"},
+    "continuation": {"numpy"},
 }
-STDLIB = frozenset(__import__("sys").stdlib_module_names)
+STDLIB = frozenset(sys.stdlib_module_names)
 
 
 def _third_party(path: Path) -> set[str]:
@@ -112,10 +209,20 @@ def _third_party(path: Path) -> set[str]:
 
 def test_layers_import_only_their_third_party_packages():
     problems = []
-    for path in sorted(PACKAGE.rglob("*.py")):
-        layer = _layer(path)
-        if layer in THIRD_PARTY:
-            extra = _third_party(path) - THIRD_PARTY[layer]
+    for module, path in MODULES.items():
+        root = module.split(".")[0]
+        if root in THIRD_PARTY:
+            extra = _third_party(path) - THIRD_PARTY[root]
             if extra:
-                problems.append(f"{path.relative_to(PACKAGE)} imports {sorted(extra)}")
+                problems.append(f"{module} imports {sorted(extra)}")
     assert not problems, "\n".join(problems)
+
+
+# No hand-written module over about 400 lines (issue 18): small modules named for what
+# they own.  Generated text (templates) is not Python and not counted.
+MAX_LINES = 420
+
+
+def test_no_module_is_over_about_400_lines():
+    long = {m: n for m, p in MODULES.items() if (n := len(p.read_text().splitlines())) > MAX_LINES}
+    assert not long, ", ".join(f"{m}: {n} lines" for m, n in sorted(long.items()))

@@ -404,7 +404,7 @@ def test_four_bar_compiled_func_equals_numpy_partitioning(auto_install, tmp_path
     # fsolve from the same guess and numpy.linalg.solve, at 20 random states of the
     # Fig. 8 / 10 geometries; and f = 0 at the R1 = 0 rest state (the exact orbit).
     from flexmech_auto.native import NativeFunc, build_shared_library
-    from flexmech_auto.pipeline import CSRC_SOURCES
+    from flexmech_auto.codegen.support import CSRC_SOURCES
 
     mech = built()
     eom = derive_eom(mech)

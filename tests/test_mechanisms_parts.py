@@ -10,12 +10,12 @@ import pytest
 import sympy as sp
 
 from flexmech_auto.codegen.auto_c import layout_of, render_c
-from flexmech_auto.codegen.catalog import catalog_entry
+from flexmech_auto.catalog import catalog_entry
 from flexmech_auto.eom import derive_eom
 from flexmech_auto.mechanisms import four_bar, four_bar_2flex, parts, slider_crank
 from flexmech_auto.mechanisms.parts import Crank, FlexibleLink, GroundPivot, RigidLink, Slider, parameter, single_loop
 from flexmech_auto.native import NativeFunc, build_shared_library
-from flexmech_auto.pipeline import CSRC, CSRC_SOURCES
+from flexmech_auto.codegen.support import CSRC, CSRC_SOURCES
 from reference_mechanisms.hand_four_bar import four_bar as hand_four_bar
 from reference_mechanisms.hand_slider_crank import slider_crank as hand_slider_crank
 

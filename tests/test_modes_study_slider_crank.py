@@ -13,7 +13,7 @@ import re
 
 import pytest
 
-from flexmech_auto.codegen.catalog import model_name
+from flexmech_auto.catalog import model_name
 from flexmech_auto.studies.modes import (CaseEvent, Resonance, case_events, group_by_modes, match_events,
                                          nearest_resonance, resonances, run_modes_study)
 

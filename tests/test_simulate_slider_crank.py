@@ -28,9 +28,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from flexmech_auto.codegen.constants import sweep_constants
-from flexmech_auto.pipeline import compute_curve, prepare_model
-from flexmech_auto.relocation import write_constants
+from flexmech_auto.continuation.constants import sweep_constants
+from flexmech_auto.continuation.curve import compute_curve
+from flexmech_auto.continuation.model import prepare_model
+from flexmech_auto.continuation.constants import write_constants
 from flexmech_auto.runner import run_auto
 from flexmech_auto.simulation import (Sweep, TurnIntegrator, auto_orbits, compute_simulation, integrator_library,
                                       jumps, period_of, set_distance)

@@ -7,8 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from flexmech_auto.codegen.catalog import catalog_entry, model_name
-from flexmech_auto.codegen.user_model import load_mechanism
+from flexmech_auto.catalog import catalog_entry, model_name
+from flexmech_auto.mechanisms.user import load_mechanism
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLE = ROOT / "examples" / "my_crank_rocker.py"
@@ -141,7 +141,7 @@ def test_user_crank_rocker_that_cannot_turn_at_its_defaults_gets_the_grashof_rea
 
 @pytest.mark.auto
 def test_user_model_edited_between_two_calls_of_one_session_is_derived_anew(rocker_file, tmp_path, auto_install):
-    from flexmech_auto.pipeline import prepare_model
+    from flexmech_auto.continuation.model import prepare_model
 
     name = f"{rocker_file}:build"
     first = prepare_model(name, auto_install, cache_dir=tmp_path / "cache")

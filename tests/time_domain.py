@@ -23,7 +23,8 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from flexmech_auto.native import build_shared_library
-from flexmech_auto.pipeline import CSRC, CSRC_SOURCES, prepare_model
+from flexmech_auto.codegen.support import CSRC, CSRC_SOURCES
+from flexmech_auto.continuation.model import prepare_model
 
 TWO_PI = 2.0 * np.pi
 RTOL, ATOL = 1e-11, 1e-13        # DOP853 tolerances of every integration here

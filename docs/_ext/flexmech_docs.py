@@ -239,7 +239,7 @@ def _table(header: tuple[str, ...], rows: list[list[nodes.Node]], widths: tuple[
 
 
 class FlexmechConstants(SphinxDirective):
-    """``.. flexmech-constants:: flexmech_auto.relocation`` with a name a line: name,
+    """``.. flexmech-constants:: flexmech_auto.continuation.relocate`` with a name a line: name,
     value and source comment of each, as the package has them now."""
 
     required_arguments = 1

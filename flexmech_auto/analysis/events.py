@@ -136,7 +136,7 @@ def account_run(run: ResonanceCurve, near_misses: bool = True) -> RunAccount:
         mine = [c for c in open_crossings if c[1] == kind and c[0] in (i - 1, i)]
 
         def reject(reason):
-            rejected.append(RejectedLabel(label.type, label.V, label.amplitude, label.source, label.label, reason, z))
+            rejected.append(RejectedLabel.of(label, reason))
 
         if not dist <= LABEL_TOL:
             where = {"LP": "+1", "BP": "+1", "PD": "-1"}.get(label.type, "the unit circle")

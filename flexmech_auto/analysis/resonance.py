@@ -120,6 +120,11 @@ class RejectedLabel:
     critical_multiplier: complex | None = None
     piece: int = 0
 
+    @classmethod
+    def of(cls, label: "Event", reason: str) -> "RejectedLabel":
+        """Label `label` (a candidate event of a run) rejected for `reason`."""
+        return cls(label.type, label.V, label.amplitude, label.source, label.label, reason, label.critical_multiplier)
+
     def to_dict(self) -> dict:
         z = self.critical_multiplier
         return {"type": self.type, "V": self.V, "amplitude": self.amplitude, "source": self.source,

@@ -37,7 +37,8 @@ from typing import Callable
 from ..analysis.zones import map_bands
 from ..atomic import write_text_atomic
 from ..mechanisms.four_bar_2flex import CONVENTIONS
-from ..pipeline import compute_boundaries, run_sweep, seed_crank_lengths
+from ..maps.boundaries import compute_boundaries, seed_crank_lengths
+from ..maps.sweep import run_sweep
 from ..reference import FOUR_BAR_FIG8
 from ..runner import AutoInstall
 from .modes import case_events, locus_offsets, match_events

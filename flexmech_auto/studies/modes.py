@@ -23,7 +23,7 @@ is (with the gap between its neighbours), not that it is the cause.
 
 `run_modes_study` writes, into `out`:
 
-* ``curves/MODEL/R1_*/``: every curve (`pipeline.run_sweep`: resumed when finished);
+* ``curves/MODEL/R1_*/``: every curve (`maps.sweep.run_sweep`: resumed when finished);
 * ``modes_events.csv`` and ``modes_events.md``: the tables, the latter with a summary
   written from the results;
 * ``modes_curves.png`` (a panel per R1, the curves of every mode count overlaid) and
@@ -50,9 +50,10 @@ from ..analysis.events import MERGE_AMP_TOL, MERGE_TOL
 from ..analysis.resonance import ResonanceCurve
 from ..analysis.zones import map_bands
 from ..atomic import write_text_atomic
-from ..codegen.catalog import model_name
+from ..catalog import model_name
 from ..fortfiles import ParseError, read_fort7
-from ..pipeline import Boundaries, compute_boundaries, run_sweep, seed_crank_lengths
+from ..maps.boundaries import Boundaries, compute_boundaries, seed_crank_lengths
+from ..maps.sweep import run_sweep
 from ..reference import SLIDER_CRANK_F, SLIDER_CRANK_MU1
 from ..runner import AutoInstall
 
@@ -501,7 +502,7 @@ def loci_events(boundaries: Boundaries, tol: float = LOCUS_TOL) -> dict:
 
 @dataclass(frozen=True)
 class BoundaryCase:
-    """One boundary map of the study: its model, the pipeline's result, its bands, and
+    """One boundary map of the study: its model, maps.boundaries' result, its bands, and
     the wall time it took."""
 
     label: str

@@ -117,7 +117,7 @@ def test_a_curve_with_its_events_rejected_labels_and_unresolved_changes_survives
     # write_curve_outputs then load_curve: points, multipliers (hence counts), the events
     # with their counts either side, the rejected labels and the unresolved brackets
     from flexmech_auto.analysis.resonance import RejectedLabel, Unresolved
-    from flexmech_auto.pipeline import load_curve, write_curve_outputs
+    from flexmech_auto.continuation.store import load_curve, write_curve_outputs
     V = [0.70, 0.75, 0.80, 0.78, 0.74]
     m = [_mults(0.8, 0.7), _mults(0.95, 0.7), _mults(1.0 + 2e-6, 0.7), _mults(1.2, 0.7), _mults(1.5, 0.7)]
     run = _run(V, [0.1, 0.15, 0.2, 0.25, 0.3], m, labels=[("LP", 2)])

@@ -2,7 +2,7 @@
 (derived on demand, never written to auto_models/)."""
 import pytest
 
-from flexmech_auto.codegen.catalog import CATALOG, catalog_entry, model_name
+from flexmech_auto.catalog import CATALOG, catalog_entry, model_name
 
 
 def test_slider_crank_with_three_modes_is_derived_from_the_one_mode_entry():

@@ -24,9 +24,10 @@ import inspect
 import math
 import re
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
-__all__ = ["is_user_model", "user_entry", "user_model_name", "load_mechanism", "ASSEMBLY_TOL"]
+__all__ = ["is_user_model", "user_model", "UserModel", "user_model_name", "load_mechanism", "ASSEMBLY_TOL"]
 
 # Largest loop-closure residual allowed at the rigid assembly (lengths over L).
 ASSEMBLY_TOL = 1e-9
@@ -63,34 +64,55 @@ def user_model_name(name: str, n_modes: int | None, kinematics: str | None) -> s
             + ("@exact" if kinematics == "exact" else ""))
 
 
-def user_entry(name: str):
-    """The `CatalogEntry` of a user model (reads the file's bytes; imports nothing)."""
-    from .catalog import _entry
+@dataclass(frozen=True)
+class UserModel:
+    """A user model's name taken apart: the file (absolute), the function, the options
+    and the file's SHA-256 (read here; nothing is imported)."""
 
+    path: Path
+    function: str
+    n_modes: int | None
+    kinematics: str | None
+    digest: str
+
+    @property
+    def kwargs(self) -> dict:
+        """The options as the function's keyword arguments."""
+        out = {}
+        if self.n_modes is not None:
+            out["n_modes"] = self.n_modes
+        if self.kinematics is not None:
+            out["kinematics"] = self.kinematics
+        return out
+
+    @property
+    def model(self) -> str:
+        """The model's own name (a C identifier): file stem, function, options."""
+        model = re.sub(r"\W", "_", f"{self.path.stem}_{self.function}")
+        return (("user_" + model if not model[:1].isalpha() else model) + (f"_{self.n_modes}mode" if self.n_modes else "")
+                + ("_exact" if self.kinematics == "exact" else ""))
+
+    @property
+    def description(self) -> str:
+        return (f"A mechanism of the user's own: {self.path.name}:{self.function}"
+                f"({', '.join(f'{k}={v!r}' for k, v in self.kwargs.items())}), file SHA-256 {self.digest[:16]}.")
+
+
+def user_model(name: str) -> UserModel:
+    """The user model `name` (``file.py:function@options``) taken apart; ValueError naming
+    the file when it cannot be read."""
     path, function, n_modes, kinematics = _parse(name)
     try:
         digest = hashlib.sha256(path.read_bytes()).hexdigest()
     except OSError as err:
         raise ValueError(f"model {name!r}: cannot read {path}: {err.strerror or err}") from None
-    kwargs = {}
-    if n_modes is not None:
-        kwargs["n_modes"] = n_modes
-    if kinematics is not None:
-        kwargs["kinematics"] = kinematics
-    model = re.sub(r"\W", "_", f"{path.stem}_{function}")
-    model = ("user_" + model if not model[:1].isalpha() else model) + (f"_{n_modes}mode" if n_modes else "") + (
-        "_exact" if kinematics == "exact" else "")
-    description = (f"A mechanism of the user's own: {path.name}:{function}"
-                   f"({', '.join(f'{k}={v!r}' for k, v in kwargs.items())}), file SHA-256 {digest[:16]}.")
-    return _entry(model, f"{path}:{function}", kwargs,
-                  "the modal coordinates = 0 with the rigid loop at rest is an exact periodic orbit at R1 = 0;",
-                  description)
+    return UserModel(path, function, n_modes, kinematics, digest)
 
 
 def load_mechanism(path: str | Path, function: str, **kwargs):
     """Import `path`, call `function(**kwargs)` and check what it returns (ValueError
     naming the file and the problem)."""
-    from ..mechanisms.base import Mechanism
+    from .base import Mechanism
 
     path = Path(path)
     where = f"{path}:{function}"

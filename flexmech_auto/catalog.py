@@ -11,8 +11,8 @@ import re
 from dataclasses import dataclass
 from typing import Callable
 
-from .spec import ModelSpec
-from .user_model import is_user_model, user_entry, user_model_name
+from .codegen.spec import ModelSpec
+from .mechanisms.user import is_user_model, user_model, user_model_name
 
 
 @dataclass(frozen=True)
@@ -31,10 +31,10 @@ class CatalogEntry:
     @property
     def build(self) -> Callable:
         """The mechanism factory (imports its module, and SymPy with it); for a user's
-        ``file.py:function``, the checked loader of `user_model.load_mechanism`."""
+        ``file.py:function``, the checked loader of `mechanisms.user.load_mechanism`."""
         module, function = self.factory.rsplit(":", 1)
         if module.endswith(".py"):
-            from .user_model import load_mechanism
+            from .mechanisms.user import load_mechanism
 
             return lambda **kwargs: load_mechanism(module, function, **kwargs)
         return getattr(importlib.import_module(module), function)
@@ -143,7 +143,7 @@ def catalog_entry(name: str) -> CatalogEntry:
     if name in CATALOG:
         return CATALOG[name]
     if is_user_model(name):
-        return user_entry(name)
+        return user_catalog_entry(name)
     match = _DERIVED.match(name)
     base = CATALOG.get(match["base"]) if match and (match["n"] or match["exact"]) else None
     known = (f"unknown model {name!r}; known models: {', '.join(sorted(CATALOG))}, NAME_Nmode for N bending "
@@ -170,6 +170,15 @@ def catalog_entry(name: str) -> CatalogEntry:
                      "kinetic energy (the paper drops it).")
     description = base.spec.description + "\n" + "\n".join(notes)
     return _entry(name, base.factory, kwargs, base.spec.start_note.replace(_HOMOTOPY_NOTE, ""), description)
+
+
+def user_catalog_entry(name: str) -> CatalogEntry:
+    """The entry of a user model ``file.py:function@options`` (reads the file's bytes;
+    imports nothing): built like a catalog model's."""
+    user = user_model(name)
+    return _entry(user.model, f"{user.path}:{user.function}", user.kwargs,
+                  "the modal coordinates = 0 with the rigid loop at rest is an exact periodic orbit at R1 = 0;",
+                  user.description)
 
 
 def model_name(name: str, n_modes: int | None, kinematics: str | None = None) -> str:

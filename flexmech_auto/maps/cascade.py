@@ -3,8 +3,9 @@ down to period 2^levels (paper section 4.1.2: "a period doubling cascade near 78
 
 At every confirmed period doubling (PD) of a branch of period p crank turns, AUTO
 switches to the period-doubled branch (ISW = -1 at the PD label, IPS = 2; AUTO doubles
-PERIOD) and continues it both ways.  Each branch goes through the same bookkeeping as a
-period-1 curve (`relocation.settle_run`: every stability change counted from the Floquet
+PERIOD) and continues it both ways (`continuation.run.both_ways`, the driver of every
+curve and locus).  Each branch goes through the same settling step as a period-1 curve
+(`continuation.settle.settle`: every stability change counted from the Floquet
 multipliers of the whole period-2p orbit, located by AUTO, confirmed by the
 multipliers).  A doubled branch whose flips both lie on its parent (a "bubble") returns
 to the parent at its other flip; it is cut there, since AUTO would go on around the same
@@ -31,17 +32,20 @@ import os
 import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 
-from .analysis.resonance import Event, ResonanceCurve, slice_run
-from .atomic import write_text_atomic
-from .codegen.constants import sweep_constants
-from .pipeline import (DEFAULT_AMP_MAX, _progress_default, _settle_sweep, _within_stops, compute_curve,
-                       prepare_model, write_curve_outputs)
-from .relocation import Ledger, read_run, write_constants
-from .runner import AutoError, AutoInstall, run_auto
+from ..analysis.geometry import segment_distances
+from ..analysis.resonance import Event, ResonanceCurve, join_runs, slice_run
+from ..atomic import write_text_atomic
+from ..continuation.constants import AutoConstants, sweep_constants
+from ..continuation.curve import DEFAULT_AMP_MAX, compute_curve
+from ..continuation.model import Model, prepare_model
+from ..continuation.run import Ledger, RunContext, Ways, both_ways, read_run, within_stops
+from ..continuation.settle import settle
+from ..continuation.store import write_curve_outputs
+from ..progress import Say, quiet, to_stderr
+from ..runner import AutoError, AutoInstall, RunResult
 
 FEIGENBAUM_DELTA = 4.669201609
 # Collocation intervals per crank turn of the orbit: a period-2^k orbit gets 2^k times
@@ -114,7 +118,7 @@ class Cascade:
 
 
 def _dsmax(V_min: float, V_max: float) -> float:
-    """The sweeps' largest step in V: the pipeline's 0.01, or STEPS_PER_WINDOW of a narrow window."""
+    """The sweeps' largest step in V: the curves' 0.01, or STEPS_PER_WINDOW of a narrow window."""
     return min(0.01, (V_max - V_min) / STEPS_PER_WINDOW)
 
 
@@ -128,13 +132,7 @@ def _near(curve: ResonanceCurve, V: float, amplitude: float, amp_scale: float, t
     `amp_scale`: a test of the polyline, not of its points, so that it holds for any
     step; None where it does not pass there."""
     x, y = np.asarray(curve.V, float), np.asarray(curve.amplitude, float) / amp_scale
-    if len(x) < 2:
-        return None
-    p = np.array([V, amplitude / amp_scale])
-    a = np.column_stack([x[:-1], y[:-1]])
-    ab = np.column_stack([np.diff(x), np.diff(y)])
-    t = np.clip(np.einsum("ij,ij->i", p - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300), 0.0, 1.0)
-    hit = np.flatnonzero(np.linalg.norm(a + t[:, None] * ab - p, axis=1) <= tol)
+    hit = np.flatnonzero(segment_distances(x, y, (V, amplitude / amp_scale)) <= tol)
     return int(hit[0]) if len(hit) else None
 
 
@@ -150,40 +148,34 @@ def _returns(run: ResonanceCurve, flips: list[Event], amp_scale: float, skip: in
     return min(hits, key=lambda h: h[0]) if hits else None
 
 
-def _switch(model, params, parent: Branch, flip: Event, sign: int, tag: str, raw: Path, c_base, say, ledger,
-            workers, amp_scale):
-    """One way from the flip: AUTO's switch to the doubled branch, cut where it returns
-    to its parent, then settled like a sweep.  Returns (run, run names) or None."""
-    restart = Path(parent.curve.raw[f"s.{flip.source}"])
-    c = c_base.with_(IRS=flip.label, ISW=-1, DS=sign * abs(c_base.DS))
-    r = run_auto(model.executable, write_constants(raw / f"c.in.{tag}", c), raw, tag, restart=restart)
-    ledger.add(r)
-    if r.stopped:
-        say(f"[{model.name}]   {tag}: {r.stopped}; the branch ends at the last good point")
-    run = _within_stops(read_run(model, params, r, tag), c)
-    # the first point is the parent's orbit at its flip, run twice: its multipliers are
-    # the parent's squared (its -1 now a second +1), and the change from it to the next
-    # orbit is the branch's birth, not an event of the branch
-    run = slice_run(run, 1, len(run.V))
-    if len(run.V) < 2:
-        return None
-    # its own flip left out: near it the branch is still its parent's orbit, doubled
-    parent_flips = [e for e in parent.curve.events if e.type == "PD" and e is not flip]
-    back = _returns(run, parent_flips, amp_scale, skip=RETURN_SKIP)
-    returned = None
-    if back is not None:
+def _switch_cut(parent: "Branch", flip: Event, amp_scale: float):
+    """The cut rule of a doubled branch as a reader: the run within the sweep's stops,
+    less its first point, cut where it returns to its parent; with the flip it returned
+    to (or None)."""
+
+    def read(ctx: RunContext, result: RunResult, constants: AutoConstants):
+        run = within_stops(read_run(ctx, result), constants)
+        # the first point is the parent's orbit at its flip, run twice: its multipliers are
+        # the parent's squared (its -1 now a second +1), and the change from it to the next
+        # orbit is the branch's birth, not an event of the branch
+        run = slice_run(run, 1, len(run.V))
+        if len(run.V) < 2:
+            return None
+        # its own flip left out: near it the branch is still its parent's orbit, doubled
+        parent_flips = [e for e in parent.curve.events if e.type == "PD" and e is not flip]
+        back = _returns(run, parent_flips, amp_scale, skip=RETURN_SKIP)
+        if back is None:
+            return run, None
         k, returned = back
-        say(f"[{model.name}]   {tag} returns to its parent at the flip at V = {returned.V:.6g}: cut there")
-        run = slice_run(run, 0, k + 1)
-    settled, names = _settle_sweep(model, params, run, r, c.with_(ISW=1), raw, say, ledger, None, 1, workers)
-    return settled, names, returned
+        ctx.tell(f"  {result.name} returns to its parent at the flip at V = {returned.V:.6g}: cut there")
+        return slice_run(run, 0, k + 1), returned
+
+    return read
 
 
 def _merge_ways(first: ResonanceCurve, second: ResonanceCurve | None, amp_scale):
     """The branch from both ways: the second way joined (reversed, before the first) where
     it is not the first's orbits again; whether it was kept."""
-    from .analysis.resonance import join_runs
-
     if second is None or len(second.V) < 2:
         return first, False
     if all(_near(first, v, a, amp_scale, RETURN_TOL) is not None for v, a in zip(second.V, second.amplitude)):
@@ -191,57 +183,47 @@ def _merge_ways(first: ResonanceCurve, second: ResonanceCurve | None, amp_scale)
     return join_runs([(second, True), (first, False)]), True
 
 
-def doubled_branch(model, params: dict, parent: Branch, flip: Event, number: int, where: Path, V_min: float,
-                   V_max: float, amp_max: float, say: Callable[[str], None], workers: int | None = None
+def doubled_branch(model: Model, params: dict, parent: Branch, flip: Event, number: int, where: Path,
+                   V_min: float, V_max: float, amp_max: float, say: Say, workers: int | None = None
                    ) -> tuple[Branch | None, int]:
     """The branch of period 2p born at the flip `flip` of `parent` (period p), both ways
     from it (the two ways run side by side), written to `where`; and the AUTO runs it
     took.  None where AUTO could not switch there."""
-    from concurrent.futures import ThreadPoolExecutor
-
-    entry = model.entry
     period = 2 * parent.period
     raw = where / "raw"
     raw.mkdir(parents=True, exist_ok=True)
     amp_scale = amp_max
     dsmax = _dsmax(V_min, V_max)
-    c_base = sweep_constants(model.layout, entry.continuation, V_min, V_max, amp_max, irs=flip.label).with_(
+    c_base = sweep_constants(model.layout, model.continuation, V_min, V_max, amp_max, irs=flip.label).with_(
         NTST=_ntst(period), NMX=BRANCH_NMX, DSMAX=dsmax, DS=dsmax, NWTN=NEWTON_FULL)
-    own = Ledger()       # each branch has its own budget of re-runs
-
-    def way(arg):
-        sign, tag = arg
-        try:
-            return _switch(model, params, parent, flip, sign, f"switch.{tag}", raw, c_base, say, own, 1, amp_scale)
-        except AutoError as err:
-            say(f"[{model.name}]   branch {number} {tag}: AUTO failed: {str(err).splitlines()[0]}")
-            return None
-
-    n_workers = workers or os.cpu_count() or 1
-    with ThreadPoolExecutor(max_workers=2 if n_workers > 1 else 1) as pool:
-        ways = list(pool.map(way, ((+1, "fw"), (-1, "bw"))))
-    first = ways[0][0] if ways[0] else None
-    second = ways[1][0] if ways[1] else None
+    # each branch has its own budget of re-runs; its re-runs one at a time (the two ways
+    # run side by side instead)
+    ctx = RunContext(model, params, raw, say, Ledger(), workers=1)
+    ways = both_ways(ctx, Ways(
+        c_base.with_(IRS=flip.label, ISW=-1), Path(parent.curve.raw[f"s.{flip.source}"]),
+        {+1: "switch.fw", -1: "switch.bw"}, signs=(+1, -1), read=_switch_cut(parent, flip, amp_scale),
+        settle=lambda ctx, run, result, c: settle(ctx, run, result, c.with_(ISW=1)),
+        parallel=(workers or os.cpu_count() or 1) > 1, what="branch", failures=(AutoError,)))
+    own = ctx.ledger
+    first = ways[0].run if ways[0] else None
+    second = ways[1].run if ways[1] else None
     if first is None and second is None:
-        say(f"[{model.name}]   branch {number}: AUTO could not switch at the flip")
+        ctx.tell(f"  branch {number}: AUTO could not switch at the flip")
         return None, own.runs
     if first is None:
         first, second = second, None
     curve, both = _merge_ways(first, second, amp_scale)
-    raw_files = {f"{kind}.{r}": raw / f"{kind}.{r}" for r in own.names for kind in "bsd"
-                 if (raw / f"{kind}.{r}").is_file()}
-    curve = replace(curve, raw=raw_files)
-    write_curve_outputs(curve, where, continuation=entry.continuation, amplitude=model.layout.amplitude_name,
-                        origin=entry.spec.origin, conventions=model.conventions,
-                        request={"period": period, "parent": parent.number, "flip_V": flip.V},
-                        cost={"auto_runs": own.runs, "reruns": own.reruns, "auto_seconds": own.seconds})
-    ends = tuple(w[2] for w in ways if w and w[2] is not None)
+    curve = replace(curve, raw=own.raw_files(raw))
+    write_curve_outputs(curve, where, continuation=model.continuation, amplitude=model.amplitude,
+                        origin=model.entry.spec.origin, conventions=model.conventions,
+                        request={"period": period, "parent": parent.number, "flip_V": flip.V}, cost=own.cost())
+    ends = tuple(w.note for w in ways if w and w.note is not None)
     return Branch(number, period, parent.number, flip, curve, where, both, ends), own.runs
 
 
 def compute_cascade(name: str, values: dict, V_min: float, V_max: float, out: str | os.PathLike, *,
                     levels: int = 3, amp_max: float = DEFAULT_AMP_MAX, install: AutoInstall | None = None,
-                    progress: Callable[[str], None] | None = _progress_default, workers: int | None = None) -> Cascade:
+                    progress: Say | None = to_stderr, workers: int | None = None) -> Cascade:
     """The period-1 curve of catalog model `name` and its period-doubled branches down to
     period 2^levels, in `out` (``period1/``, ``branchN_periodP/``, ``events.json``,
     ``cascade.json``).
@@ -253,7 +235,7 @@ def compute_cascade(name: str, values: dict, V_min: float, V_max: float, out: st
     """
     if isinstance(levels, bool) or not isinstance(levels, int) or not 1 <= levels <= 5:
         raise ValueError(f"levels must be an integer from 1 to 5 (period 2 to 32), got {levels!r}")
-    say = progress or (lambda m: None)
+    say = progress or quiet
     wall = time.perf_counter()
     out = Path(out)
     install = install or AutoInstall.locate()

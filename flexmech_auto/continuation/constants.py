@@ -2,14 +2,17 @@
 
 `AutoConstants` keeps AUTO's own spelling of every constant (NDIM, IPS, ICP, NTST ...,
 AUTO-07p manual, chapter "Description of AUTO-Constants"); `render_constants` gives the
-text AUTO reads as fort.2.  Pure: no file I/O (write.py and the pipeline write files).
+text AUTO reads as fort.2, `write_constants` the one writer of a run's ``c.in.NAME`` file
+(atomically).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from pathlib import Path
 
-from .layout import ModelLayout
+from ..atomic import write_text_atomic
+from ..codegen.layout import ModelLayout
 
 # Defaults for periodic-orbit continuation of the driven mechanisms, tuned on the
 # slider-crank resonance curves (very sharp folds; period doublings stepped over by
@@ -157,3 +160,9 @@ def locus_constants(layout: ModelLayout, located_in: str, second: str, irs: int 
     stops[layout.amplitude_name] = (amp_max,)
     return c.with_(ICP=(located_in, second, "PERIOD", layout.amplitude_name), IRS=irs, ISW=2, ILP=0, ISP=0,
                    UZSTOP=stops, **{**LOCUS_STEPS, "DS": ds})
+
+
+def write_constants(path: Path, constants: AutoConstants) -> Path:
+    """`constants` rendered into `path`, atomically; returns `path` (for `run_auto`)."""
+    write_text_atomic(path, render_constants(constants))
+    return path

@@ -1,12 +1,13 @@
-"""AUTO locates every stability change of a run: short re-runs with smaller steps.
+"""AUTO locates a stability change of a run: short re-runs with smaller steps, for
+`settle.settle_run` (the settling step, which is the only caller).
 
-`settle_run` takes one AUTO run (a sweep) and its account (`analysis.events`): labels
-confirmed, labels rejected, count changes pending.  Each pending change (or group of
-changes on neighbouring steps) is re-run by AUTO from the nearest saved orbit before it, with DSMAX divided by REFINE_FACTOR and a
-step budget that carries the run just past the change's bracket, writing every orbit
-(NPR = 1) so that a deeper round can restart right before what is still pending.  A
-change AUTO locates becomes an event between the bracket's two orbits; one that
-REFINE_DEPTH rounds cannot locate is reported as unresolved, with its bracket.
+One group of pending changes (`analysis.events.Change`, neighbouring steps together:
+`group_changes`) is re-run by AUTO from the nearest saved orbit before it, with DSMAX
+divided by REFINE_FACTOR and a step budget that carries the run just past the change's
+bracket, writing every orbit (NPR = 1) so that a deeper round can restart right before
+what is still pending.  A change AUTO locates becomes an event between the bracket's two
+orbits; one that REFINE_DEPTH rounds cannot locate is reported as unresolved, with its
+bracket.
 
 A re-run is local: it starts at most NPR steps of the sweep before the change and takes
 about REFINE_FACTOR times the steps of the bracket, never the rest of the curve (NOTES:
@@ -19,20 +20,18 @@ flip's multiplier is the nearest one, src/periodic.f90 FNSPBV).
 from __future__ import annotations
 
 import os
-import threading
-from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 
-from .analysis.events import Change, account_run, merge_events
-from .analysis.resonance import RejectedLabel, ResonanceCurve, Unresolved, resonance_curve
-from .atomic import write_text_atomic
-from .codegen.constants import AutoConstants, render_constants
-from .fortfiles import ParseError, read_fort7, read_fort8, read_fort9
-from .runner import AutoError, run_auto
+from ..analysis.events import Change, account_run, merge_events
+from ..analysis.geometry import segment_distances
+from ..analysis.resonance import RejectedLabel, ResonanceCurve, Unresolved
+from ..fortfiles import ParseError, read_fort8
+from ..runner import AutoError
+from .constants import AutoConstants
+from .run import MAX_RERUNS, RunContext, read_run, run_constants
 
 # Re-runs use at least this many mesh intervals.  The sweep's NTST = 40 resolves the
 # orbits well except at the largest amplitudes, where its multipliers can be wrong by
@@ -55,9 +54,6 @@ EPSS_PER_STEP = 1e-3
 # near a sharp fold), plus a few to pass the bracket.
 STEP_MARGIN = 1.2
 EXTRA_STEPS = 4
-# At most this many re-runs for one curve (a stretch where the curve zig-zags at the
-# scale of the steps could otherwise ask for many): the rest is reported unresolved.
-MAX_RERUNS = 60
 # Re-runs of one sweep's changes in parallel, this many at a time (one per core; a sweep
 # over crank lengths runs its curves in parallel instead and passes workers=1).
 RERUN_WORKERS = os.cpu_count() or 1
@@ -72,89 +68,11 @@ REACH_TOL = 2e-3
 WINDOW_SLACK = 1e-3
 
 
-@dataclass
-class Ledger:
-    """What the AUTO runs of one curve cost: every run counts (the honest total).
-    `seconds` adds up the runs' own wall times (re-runs in parallel overlap)."""
-
-    runs: int = 0
-    seconds: float = 0.0
-    reruns: int = 0
-    names: list = field(default_factory=list)
-    lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
-
-    def add(self, result) -> None:
-        with self.lock:
-            self.runs += 1
-            self.seconds += result.seconds
-            self.names.append(result.name)
-
-    def take_rerun(self) -> bool:
-        """Count one more re-run; False when the curve's budget (MAX_RERUNS) is spent."""
-        with self.lock:
-            if self.reruns >= MAX_RERUNS:
-                return False
-            self.reruns += 1
-            return True
-
-
 @dataclass(frozen=True)
 class Found:
     events: list
     rejected: list
     unresolved: list
-
-
-def write_constants(path: Path, constants: AutoConstants) -> Path:
-    write_text_atomic(path, render_constants(constants))
-    return path
-
-
-def read_run(model, params: dict, result, source: str) -> ResonanceCurve:
-    """One AUTO run as a curve of its own points, its labels as candidate events."""
-    return resonance_curve(model.name, params, read_fort7(result.b), read_fort9(result.d),
-                           continuation=model.entry.continuation, amplitude=model.layout.amplitude_name,
-                           source=source)
-
-
-def settle_run(model, params: dict, run: ResonanceCurve, result, constants: AutoConstants, raw: Path,
-               say: Callable[[str], None], ledger: Ledger, seed: Path | None = None,
-               workers: int | None = None) -> tuple[ResonanceCurve, int | None]:
-    """The run with every event confirmed or located by AUTO, rejected labels and
-    unresolved changes attached; and the index of a reversal, or None.
-
-    `seed` is the solutions file whose label UZ1 is the run's starting orbit (a restart
-    before the run's first label).  Pending changes on neighbouring steps are re-run
-    together (`group_changes`); the groups are independent, so their re-runs go in
-    parallel, `workers` at a time (default RERUN_WORKERS).  Each re-run's name says which
-    group and round it is (``sweep.r3`` the third group, ``sweep.r3.1`` a deeper round of
-    its first inner group), whatever order they finish in."""
-    account = account_run(run)
-    events, rejected, unresolved = list(account.events), list(account.rejected), []
-    labels = _labels(result.s)
-    base = result.name.split(".r")[0]
-    scale = (max(float(np.ptp(run.V)), 1e-12), max(float(np.ptp(run.amplitude)), 1e-12))
-    groups = group_changes(account.pending)
-
-    def one(k_group):
-        k, group = k_group
-        return _relocate(model, params, run, group, result.name, f"{base}.r{k}", constants, result.s, labels, raw,
-                         say, ledger, seed, 1, scale)
-
-    jobs = list(enumerate(groups, start=1))
-    n = min(workers or RERUN_WORKERS, len(jobs))
-    if n > 1:
-        with ThreadPoolExecutor(max_workers=n) as pool:      # each job waits on its own AUTO process
-            results = list(pool.map(one, jobs))
-    else:
-        results = [one(job) for job in jobs]
-    for group, found in zip(groups, results):
-        # located events lie between the bracket's two orbits of this run
-        events += [replace(e, index=group[0].lo, between=True) for e in found.events]
-        rejected += found.rejected
-        unresolved += found.unresolved
-    events = merge_events(sorted(events, key=lambda e: (e.index, e.between)))
-    return run.with_events(events, rejected, list(dict.fromkeys(unresolved))), account.reversal
 
 
 def group_changes(changes: list[Change]) -> list[list[Change]]:
@@ -170,16 +88,25 @@ def group_changes(changes: list[Change]) -> list[list[Change]]:
     return groups
 
 
-def _labels(solutions: Path) -> list[tuple[int, int]]:
+def saved_labels(solutions: Path) -> list[tuple[int, int]]:
+    """(point, label) of every orbit saved in a solutions file, by point; none where
+    the file cannot be read."""
     try:
         return sorted((abs(s.point), s.label) for s in read_fort8(solutions, allow_empty=True))
     except (OSError, ParseError):        # e.g. a run stopped at a NaN: restart from the seed only
         return []
 
 
-def _relocate(model, params: dict, run: ResonanceCurve, group: list[Change], run_name: str, tag: str,
-              constants: AutoConstants, solutions: Path, labels: list, raw: Path, say, ledger: Ledger,
-              seed: Path | None, depth: int, scale: tuple[float, float]) -> Found:
+def unresolved_change(c: Change, run: ResonanceCurve, source: str, reason: str) -> Unresolved:
+    """The pending change `c` of `run` reported unresolved, with its bracket."""
+    (w0, w1), (b0, b1) = c.bracket(run)
+    kind = c.label.type if c.kind == "pair" else c.near_kind if c.kind == "near" else c.kind
+    return Unresolved(kind, (w0, w1), (b0, b1), c.counts_before, c.counts_after, source, reason)
+
+
+def relocate(ctx: RunContext, run: ResonanceCurve, group: list[Change], run_name: str, tag: str,
+             constants: AutoConstants, solutions: Path, labels: list, seed: Path | None, depth: int,
+             scale: tuple[float, float]) -> Found:
     """Re-run the stretch of a group of changes with smaller steps; recurse into what is
     still pending there.  `scale` (the sweep's extent in V and amplitude) measures every
     distance, at every depth."""
@@ -188,17 +115,11 @@ def _relocate(model, params: dict, run: ResonanceCurve, group: list[Change], run
     what = " and ".join(_what(c) for c in group)
 
     def unresolved(reason: str) -> Found:
-        say(f"[{model.name}]   {what} between V = {v0:.6g} and {v1:.6g} not located: {reason}")
-        out = Found([], [], [])
-        for c in group:
-            if c.kind == "near":      # only a suspicion, no count change: nothing to report
-                continue
-            (w0, w1), (b0, b1) = c.bracket(run)
-            out.unresolved.append(Unresolved(_kind(c), (w0, w1), (b0, b1),
-                                             c.counts_before, c.counts_after, run_name, reason))
-        return out
+        ctx.tell(f"  {what} between V = {v0:.6g} and {v1:.6g} not located: {reason}")
+        # a "near" change is only a suspicion, no count change: nothing to report
+        return Found([], [], [unresolved_change(c, run, run_name, reason) for c in group if c.kind != "near"])
 
-    if not ledger.take_rerun():
+    if not ctx.ledger.take_rerun():
         return unresolved(f"the curve's budget of {MAX_RERUNS} re-runs is spent")
     # A restart goes the run's way with the run's sign of DS, from one of its labels as
     # from the seed (a backward sweep's label restarted with DS > 0 turns forward).
@@ -221,7 +142,7 @@ def _relocate(model, params: dict, run: ResonanceCurve, group: list[Change], run
     epss = min(float(constants.settings.get("EPSS", 1e-6)), dsmax * EPSS_PER_STEP)
     c = constants.with_(IRS=lab, DS=sign * dsmax, DSMAX=dsmax, DSMIN=min(constants.DSMIN, dsmax / 100),
                         NMX=nmx, NPR=1, NTST=max(REFINE_NTST, int(constants.settings.get("NTST", 0))), EPSS=epss)
-    say(f"[{model.name}] {what} between V = {v0:.6g} and {v1:.6g}, no AUTO label: re-run {tag} "
+    ctx.tell(f"{what} between V = {v0:.6g} and {v1:.6g}, no AUTO label: re-run {tag} "
         f"from label {lab} with DSMAX = {dsmax:.3g}, at most {nmx} steps")
     window = None
     for attempt in range(2):
@@ -231,9 +152,8 @@ def _relocate(model, params: dict, run: ResonanceCurve, group: list[Change], run
             nmx *= 4
             c = c.with_(NMX=nmx)
         try:
-            result = run_auto(model.executable, write_constants(raw / f"c.in.{tag}", c), raw, tag, restart=restart)
-            ledger.add(result)
-            sub = read_run(model, params, result, tag)
+            result = run_constants(ctx, c, tag, restart=restart)
+            sub = read_run(ctx, result, tag)
         except (AutoError, ParseError) as err:
             return unresolved(f"re-run {tag} failed: {str(err).splitlines()[0]}")
         window = _window(run, lo, hi, sub, scale)
@@ -246,7 +166,7 @@ def _relocate(model, params: dict, run: ResonanceCurve, group: list[Change], run
     found = Found([e for e in account.events if j0 <= e.index <= j1],
                   [r for r in account.rejected if j0 <= _index_of(sub, r) <= j1], [])
     inner = group_changes([x for x in account.pending if j0 <= x.lo and x.hi <= j1])
-    sub_labels = _labels(result.s)
+    sub_labels = saved_labels(result.s)
     for k, g in enumerate(inner, start=1):
         if depth >= REFINE_DEPTH:
             for x in g:
@@ -254,17 +174,14 @@ def _relocate(model, params: dict, run: ResonanceCurve, group: list[Change], run
                     continue
                 if x.kind == "pair":       # a label on target with no count change, at the finest steps
                     lab = x.label
-                    found.rejected.append(RejectedLabel(lab.type, lab.V, lab.amplitude, lab.source, lab.label,
-                                                        _NO_COUNT_CHANGE, lab.critical_multiplier))
+                    found.rejected.append(RejectedLabel.of(x.label, _NO_COUNT_CHANGE))
                     continue
-                (w0, w1), (b0, b1) = x.bracket(sub)
+                (w0, w1), _ = x.bracket(sub)
                 reason = f"still pending after {depth} rounds (DSMAX = {dsmax:.3g})"
-                say(f"[{model.name}]   {x.kind} between V = {w0:.6g} and {w1:.6g} not located: {reason}")
-                found.unresolved.append(Unresolved(x.kind, (w0, w1), (b0, b1), x.counts_before, x.counts_after,
-                                                   tag, reason))
+                ctx.tell(f"  {x.kind} between V = {w0:.6g} and {w1:.6g} not located: {reason}")
+                found.unresolved.append(unresolved_change(x, sub, tag, reason))
             continue
-        deeper = _relocate(model, params, sub, g, tag, f"{tag}.{k}", c, result.s, sub_labels, raw, say, ledger,
-                           None, depth + 1, scale)
+        deeper = relocate(ctx, sub, g, tag, f"{tag}.{k}", c, result.s, sub_labels, None, depth + 1, scale)
         found.events.extend(deeper.events)
         found.rejected.extend(deeper.rejected)
         found.unresolved.extend(deeper.unresolved)
@@ -274,8 +191,7 @@ def _relocate(model, params: dict, run: ResonanceCurve, group: list[Change], run
         if x.kind == "pair":
             lab = x.label
             if not any(e.type == lab.type for e in found.events) and not found.unresolved:
-                found.rejected.append(RejectedLabel(lab.type, lab.V, lab.amplitude, lab.source, lab.label,
-                                                    _NO_COUNT_CHANGE + f" (re-run {tag})", lab.critical_multiplier))
+                found.rejected.append(RejectedLabel.of(lab, _NO_COUNT_CHANGE + f" (re-run {tag})"))
         elif not any(_crossing_kind(e.type) == x.kind for e in found.events) \
                 and not any(u.kind == x.kind for u in found.unresolved):
             # The finer run crosses nothing of this kind between the bracket's two orbits:
@@ -286,20 +202,15 @@ def _relocate(model, params: dict, run: ResonanceCurve, group: list[Change], run
                                                 f"count change {x.counts_before} -> {x.counts_after} between "
                                                 f"V = {w0:.6g} and {w1:.6g} is not there in re-run {tag} (NTST "
                                                 f"{c.settings['NTST']}, DSMAX {dsmax:.3g}: {fine[0]} -> {fine[1]})"))
-            say(f"[{model.name}]   no {x.kind} there with finer steps and mesh: the coarser run's counts were off")
+            ctx.tell(f"  no {x.kind} there with finer steps and mesh: the coarser run's counts were off")
     found = Found(merge_events(found.events), found.rejected, list(dict.fromkeys(found.unresolved)))
     if found.events:
-        say(f"[{model.name}]   located: " + ", ".join(f"{e.type} at V = {e.V:.6g}" for e in found.events))
+        ctx.tell("  located: " + ", ".join(f"{e.type} at V = {e.V:.6g}" for e in found.events))
     return found
 
 
 _NO_COUNT_CHANGE = ("changes no count: the multipliers stay on one side of the unit circle on both sides of it, "
                     "also with smaller steps")
-
-
-def _kind(c: Change) -> str:
-    """The event type a pending change would be."""
-    return c.label.type if c.kind == "pair" else c.near_kind if c.kind == "near" else c.kind
 
 
 def _what(c: Change) -> str:
@@ -333,13 +244,9 @@ def _window(run: ResonanceCurve, lo: int, hi: int, sub: ResonanceCurve,
     if len(sub.V) < 2:
         return None
     sv, sa = scale
-    xy = np.column_stack([sub.V / sv, sub.amplitude / sa])
-    a, ab = xy[:-1], xy[1:] - xy[:-1]
 
     def to_segments(k):
-        p = np.array([run.V[k] / sv, run.amplitude[k] / sa])
-        t = np.clip(np.einsum("ij,ij->i", p - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300), 0, 1)
-        return np.linalg.norm(a + t[:, None] * ab - p, axis=1)
+        return segment_distances(sub.V / sv, sub.amplitude / sa, (run.V[k] / sv, run.amplitude[k] / sa))
 
     d0 = to_segments(lo)
     j0 = int(np.flatnonzero(d0 <= d0.min() + WINDOW_SLACK)[0])

@@ -1,4 +1,4 @@
-"""The only place code generation touches disk: writes auto_models/NAME/ deterministically.
+"""The only place generated models touch disk: writes auto_models/NAME/ deterministically.
 
 Each model directory holds, like AUTO's own demos: NAME.c (all six hooks), c.NAME (stage
 1, homotopy), c.NAME.2 (stage 2, resonance curve), NAME.auto (a script AUTO's own CLUI
@@ -10,11 +10,13 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from .auto_c import layout_of, render_c
-from .user_model import is_user_model
+from .atomic import write_text_atomic
 from .catalog import CATALOG, catalog_entry
-from .constants import homotopy_constants, render_constants, sweep_constants
-from ..eom import derive_eom
+from .codegen.auto_c import layout_of, render_c
+from .codegen.support import CSRC
+from .continuation.constants import homotopy_constants, render_constants, sweep_constants
+from .eom import derive_eom
+from .mechanisms.user import is_user_model
 
 # The committed stage files reproduce the paper's Fig. 4 case R1 = 0.04 (M = 2, mu1 = 0.085).
 FIG4_R1 = 0.04
@@ -93,22 +95,10 @@ def render_model_files(name: str) -> dict[str, str]:
         f"c.{name}": render_constants(stage1),
         f"c.{name}.2": render_constants(stage2),
         f"{name}.auto": render_auto_script(name, entry.homotopy, target, entry.continuation,
-                                           csrc=_package_csrc() if user else None),
+                                           csrc=CSRC if user else None),
         "README.md": (render_readme(name, entry.spec.origin, target, "the model's default", given) if user
                       else render_readme(name, entry.spec.origin)),
     }
-
-
-def _package_csrc() -> Path:
-    """This package's csrc/: the wheel's flexmech_auto/_csrc, else a checkout's csrc/."""
-    package = Path(__file__).resolve().parent.parent
-    return package / "_csrc" if (package / "_csrc").is_dir() else package.parent / "csrc"
-
-
-def _write_atomic(path: Path, text: str) -> None:
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")   # per process: writers never share it
-    tmp.write_text(text)
-    os.replace(tmp, path)
 
 
 def write_model(name: str, root: str | os.PathLike) -> list[Path]:
@@ -119,7 +109,7 @@ def write_model(name: str, root: str | os.PathLike) -> list[Path]:
     for fname, text in render_model_files(name).items():
         path = directory / fname
         if not path.is_file() or path.read_text() != text:
-            _write_atomic(path, text)
+            write_text_atomic(path, text)
         written.append(path)
     return written
 
