@@ -62,7 +62,8 @@ from floquet_sides import MARGIN, RTOL, ATOL, SIDE_NTST, _step, clearance, count
 from scipy.integrate import solve_ivp
 
 from flexmech_auto.analysis import stability
-from flexmech_auto.analysis.resonance import Event, ResonanceCurve, polyline_distance
+from flexmech_auto.analysis.geometry import polyline_distance
+from flexmech_auto.analysis.resonance import Event, ResonanceCurve
 from flexmech_auto.analysis.stability import LABEL_TOL, Counts
 from flexmech_auto.maps.cascade import (FEIGENBAUM_DELTA, RETURN_TOL, Branch, compute_cascade, doubled_branch,
                                    feigenbaum_sequences)

@@ -18,7 +18,7 @@ import pytest
 from floquet_check import check_multipliers
 
 from flexmech_auto.analysis.paper import compare_with_paper
-from flexmech_auto.analysis.resonance import amplitudes_at
+from flexmech_auto.analysis.track import amplitudes_at
 from flexmech_auto.continuation.curve import compute_curve
 from flexmech_auto.reference import SLIDER_CRANK_M2, SLIDER_CRANK_M2_R1_015_ORDER
 

@@ -17,7 +17,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .resonance import ResonanceCurve, stability_track
+from .geometry import polyline_distance
+from .resonance import ResonanceCurve
+from .track import stability_track
 
 PAPER_PREFIX = {"LP": "J", "PD": "P"}
 
@@ -66,15 +68,7 @@ def distance_to_locus(point: BoundaryPoint, locus: Locus) -> float:
 
     Both coordinates are relative to the point's own values (so 1e-3 means 0.1 %)."""
     sr, sv = max(abs(point.R1), 1e-12), max(abs(point.V), 1e-12)
-    p = np.array([point.R1 / sr, point.V / sv])
-    xy = np.column_stack([locus.R1 / sr, locus.V / sv])
-    if len(xy) == 1:
-        return float(np.linalg.norm(xy[0] - p))
-    a, b = xy[:-1], xy[1:]
-    ab = b - a
-    t = np.clip(np.einsum("ij,ij->i", p - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300), 0.0, 1.0)
-    nearest = a + t[:, None] * ab
-    return float(np.min(np.linalg.norm(nearest - p, axis=1)))
+    return polyline_distance(np.asarray(locus.R1) / sr, np.asarray(locus.V) / sv, (point.R1 / sr, point.V / sv))
 
 
 def locus_of(point: BoundaryPoint, loci: list[Locus], tol: float) -> Locus | None:

@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from ..fortfiles import PointType, point_type
+from .geometry import polyline_distance
 from . import stability
 from .stability import Counts
 
@@ -249,18 +250,6 @@ class ResonanceCurve:
         return False
 
 
-def polyline_distance(x: np.ndarray, y: np.ndarray, p: np.ndarray) -> float:
-    """Smallest distance from point `p` to the polyline through (x, y) (inf when empty)."""
-    xy = np.column_stack([x, y])
-    if len(xy) == 0:
-        return float("inf")
-    if len(xy) == 1:
-        return float(np.linalg.norm(xy[0] - p))
-    a, ab = xy[:-1], xy[1:] - xy[:-1]
-    t = np.clip(np.einsum("ij,ij->i", p - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300), 0, 1)
-    return float(np.min(np.linalg.norm(a + t[:, None] * ab - p, axis=1)))
-
-
 def join_runs(parts: list[tuple["ResonanceCurve", bool]]) -> "ResonanceCurve":
     """One piece from the runs that continue it, each (curve, reversed): a backward run
     is reversed so that the piece runs in one direction; the seed orbit that both runs
@@ -388,72 +377,3 @@ def write_curve_csv(curve: ResonanceCurve, path: Path) -> None:
         n = ",," if c is None else f"{c.n_plus},{c.n_minus},{c.n_complex}"
         lines.append(f"{v!r},{a!r},{int(s)},{n},{b},{p},{k}")
     Path(path).write_text("\n".join(lines) + "\n")
-
-
-@dataclass(frozen=True)
-class TrackNode:
-    """One node of `stability_track`: an orbit of the curve (with the AUTO events located
-    on it, if any) or an event located between two orbits.  `stable_before` and `stable`
-    say whether the curve is stable just before and just after the node along its piece
-    (the same for an orbit without events; from the events' counts otherwise)."""
-
-    V: float
-    amplitude: float
-    stable: bool
-    piece: int
-    index: int
-    events: tuple = ()
-    stable_before: bool = True
-
-
-def _sides(events, fallback: bool) -> tuple[bool, bool]:
-    """(stable before, stable after) a node carrying `events`, in order along the piece."""
-    before = events[0].counts_before.unstable == 0 if events and events[0].counts_before is not None else fallback
-    after = events[-1].counts_after.unstable == 0 if events and events[-1].counts_after is not None else fallback
-    return before, after
-
-
-def stability_track(curve: ResonanceCurve) -> list[TrackNode]:
-    """The curve's orbits in order with the events that re-runs located between two of
-    them put in their place, each saying whether the curve is stable before and after it.
-
-    A narrow zone whose two ends both lie between the same two orbits (a flip pair a
-    sweep stepped over) shows only here: both orbits are stable."""
-    at, between = {}, {}
-    for e in curve.events:
-        (between if e.between else at).setdefault(e.index, []).append(e)
-    nodes = []
-    for i in range(len(curve.V)):
-        here = tuple(at.get(i, ()))
-        before, after = _sides(here, bool(curve.stable[i]))
-        nodes.append(TrackNode(float(curve.V[i]), float(curve.amplitude[i]), after, int(curve.piece[i]), i, here,
-                               before))
-        inside = between.get(i, [])
-        if inside and i + 1 < len(curve.V) and curve.piece[i + 1] == curve.piece[i]:
-            v0, v1 = curve.V[i], curve.V[i + 1]
-            span = v1 - v0 if v1 != v0 else 1.0
-            state = after
-            for e in sorted(inside, key=lambda e: (e.V - v0) / span):
-                before, state = _sides((e,), not state)
-                nodes.append(TrackNode(float(e.V), float(e.amplitude), state, int(curve.piece[i]), i, (e,), before))
-    return nodes
-
-
-def amplitudes_at(curve: ResonanceCurve, V: float, stable_only: bool = True) -> np.ndarray:
-    """Every amplitude the curve takes at speed V (linear between the nodes of
-    `stability_track`; all pieces), of stable orbits only by default, sorted.  A node
-    exactly at V counts once (an event's orbit counts as stable when either side is)."""
-    nodes = stability_track(curve)
-    out = []
-    for k, a in enumerate(nodes):
-        if a.V == V and (a.stable or a.stable_before or not stable_only):
-            out.append(a.amplitude)
-        if k + 1 == len(nodes) or nodes[k + 1].piece != a.piece:
-            continue
-        b = nodes[k + 1]
-        if (a.V - V) * (b.V - V) < 0:
-            if stable_only and not (a.stable and b.stable_before):
-                continue
-            t = (V - a.V) / (b.V - a.V)
-            out.append(a.amplitude + t * (b.amplitude - a.amplitude))
-    return np.sort(np.array(out, float))

@@ -25,7 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .boundaries import BoundaryPoint, Locus, Zone, distance_to_locus, locus_of, unstable_zones
+from .boundaries import BoundaryPoint, Locus, Zone, locus_of, unstable_zones
+from .geometry import nearest_segment
 
 # Crank lengths at which a band is followed: this many steps over the R1 range.
 FOLLOW_STEPS = 400
@@ -90,11 +91,7 @@ def _branch(locus: Locus, point: BoundaryPoint) -> _Edge | None:
     if len(R1) < 2:
         return None
     sr, sv = max(abs(point.R1), 1e-12), max(abs(point.V), 1e-12)
-    a = np.column_stack([R1[:-1] / sr, V[:-1] / sv])
-    ab = np.column_stack([np.diff(R1) / sr, np.diff(V) / sv])
-    p = np.array([point.R1 / sr, point.V / sv])
-    t = np.clip(np.einsum("ij,ij->i", p - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300), 0.0, 1.0)
-    i = int(np.argmin(np.linalg.norm(a + t[:, None] * ab - p, axis=1)))
+    i = nearest_segment(R1 / sr, V / sv, (point.R1 / sr, point.V / sv))
     steps = np.sign(np.diff(R1))
     d = steps[i]
     if d == 0:

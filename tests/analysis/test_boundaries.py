@@ -44,6 +44,6 @@ def test_a_flip_pair_located_between_two_stable_orbits_is_a_period_doubling_zone
     curve = _curve([0.60, 0.64, 0.66, 0.70], [1, 1, 1, 1], [pd_out, pd_in])
     (zone,) = unstable_zones(curve)
     assert (zone.V_low, zone.V_high, zone.kind) == (0.6464, 0.6502, "period doubling")
-    from flexmech_auto.analysis.resonance import amplitudes_at
+    from flexmech_auto.analysis.track import amplitudes_at
     assert len(amplitudes_at(curve, 0.65)) == 0 and len(amplitudes_at(curve, 0.645)) == 1
     assert len(amplitudes_at(curve, 0.65, stable_only=False)) == 1

@@ -2,7 +2,8 @@
 a forward run, pieces, amplitudes at a speed."""
 import numpy as np
 
-from flexmech_auto.analysis.resonance import Event, ResonanceCurve, amplitudes_at, combine_pieces, join_runs
+from flexmech_auto.analysis.resonance import Event, ResonanceCurve, combine_pieces, join_runs
+from flexmech_auto.analysis.track import amplitudes_at
 
 
 def _curve(V, amp, stable, events=(), piece=None):
