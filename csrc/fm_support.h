@@ -3,9 +3,10 @@
  *
  * Declarations and the storage-order contract for csrc/fm_linalg.c (dense
  * LU with partial pivoting) and csrc/fm_newton.c (Newton-Raphson on the
- * holonomic constraints; also fm_report_failure and fm_status_name).
- * Generated AUTO-07p user files include this header; their FUNC does
- * generalized-coordinate partitioning (Beale & Lee 1996):
+ * holonomic constraints; also fm_report_failure and fm_status_name), and
+ * what every generated model shares: FM_PI and, at the end, FUNC's failure
+ * answer fail().  Generated AUTO-07p user files include this header; their
+ * FUNC does generalized-coordinate partitioning (Beale & Lee 1996):
  *
  *   1. solve the holonomic constraints  Phi(q_dep; q_indep, t, p) = 0  for
  *      the dependent coordinates with fm_newton_constraints();
@@ -37,7 +38,11 @@
 #ifndef FM_SUPPORT_H
 #define FM_SUPPORT_H
 
-/* 2*pi to more digits than a double holds; M_PI is POSIX, not C99. */
+/* pi and 2*pi to more digits than a double holds; M_PI is POSIX, not C99.
+ * The generated models print SymPy's pi as FM_PI (codegen/printer.py). */
+#ifndef FM_PI
+#define FM_PI 3.14159265358979323846264338327950288
+#endif
 #define FM_TWO_PI 6.283185307179586476925286766559
 
 /* Constraint Newton accepts a configuration as assembled when
@@ -181,5 +186,40 @@ int fm_dependent_velocities(const FmPartition *p, double *qd);
 void fm_augment_constraints(const FmPartition *p, double *A);
 void fm_partition_tangent(const FmPartition *p, const double *z, fm_dpsi_fn dpsi, fm_dsys_fn dsys,
                           const void *cfg, double *tq, double *tqd, double tu, double *dz, double *work);
+
+
+/* ---- fail(): FUNC's answer when a partition step fails ------------------------
+ * For the generated models only: defined where AUTO's auto_f2c.h came first
+ * (F2C_INCLUDE; its doublereal and integer), never in the library files above.
+ *
+ * Report the failure once (fm_report_failure), and answer AUTO with a huge
+ * finite residual.  AUTO ignores FUNC's return value, and NaN would defeat its
+ * convergence tests (it goes on writing NaN points); a residual of
+ * FM_FAILED_RESIDUAL makes its Newton iteration fail to converge, so AUTO
+ * halves the step from the last good orbit, as for any hard step.
+ *
+ *   what    : the step that failed;  status : its fm_ status;
+ *   q_indep : the independent coordinates (U(1) first) where it failed;
+ *   f       : AUTO's ndim right-hand sides, all set to FM_FAILED_RESIDUAL;
+ *   dfdu    : zeroed (ndim x ndim) when AUTO asked for it (ijac != 0).
+ * Returns 1, FUNC's "failed" (which AUTO ignores). */
+#ifdef F2C_INCLUDE
+#include <stdio.h>
+
+#define FM_FAILED_RESIDUAL 1e20
+
+static inline int fail(const char *what, int status, double crank_angle, const double *q_indep,
+                       doublereal *f, integer ndim, integer ijac, doublereal *dfdu)
+{
+    char detail[160];
+    snprintf(detail, sizeof detail, "%s at crank angle u = %.6g, U(1) = %.6g",
+             fm_status_name(status), crank_angle, q_indep[0]);
+    fm_report_failure(what, detail);
+    for (int i = 0; i < ndim; ++i) f[i] = FM_FAILED_RESIDUAL;
+    if (ijac != 0)            /* AUTO reads dfdu whenever it asked for it: leave no garbage */
+        for (int k = 0; k < ndim * ndim; ++k) dfdu[k] = 0.0;
+    return 1;
+}
+#endif /* F2C_INCLUDE */
 
 #endif /* FM_SUPPORT_H */

@@ -1,5 +1,5 @@
 """Tests of the hand-written C support library csrc/ (fm_linalg.c, fm_newton.c,
-fm_partition.c: every file that generated models link, flexmech_auto.pipeline.CSRC_SOURCES).
+fm_partition.c: every file that generated models link, flexmech_auto.codegen.support.CSRC_SOURCES).
 
 The library is compiled into a shared object in a temporary directory and called through
 ctypes; numbers are compared with numpy.linalg.solve, scipy.optimize.root, the
@@ -138,7 +138,7 @@ def well_conditioned(rng, n):
 
 
 def test_library_sources_are_the_ones_models_link():
-    from flexmech_auto.pipeline import CSRC_SOURCES
+    from flexmech_auto.codegen.support import CSRC_SOURCES
 
     assert sorted(p.name for p in LIB_SOURCES) == sorted(CSRC_SOURCES)
     # csrc/fm_integrate.c (the time integration of flexmech_auto.simulation) goes only
@@ -618,3 +618,57 @@ def test_report_failure_prints_one_line_from_eight_threads(cc, tmp_path):
     proc = subprocess.run([str(exe)], capture_output=True, text=True, timeout=30)
     assert proc.returncode == 0
     assert proc.stderr.splitlines() == [REPORT_LINE]
+
+
+# --------------------------------------------- what every generated model shares
+
+# A model-like translation unit: AUTO's auto_f2c.h, then fm_support.h (in a generated model's
+# order; WRAPPER keeps auto_f2c.h from referring to AUTO hooks this program lacks), calling
+# the header's fail() as FUNC's three failure exits do.
+FAIL_PROGRAM = r"""
+#include <math.h>
+#include <stdio.h>
+#define WRAPPER   /* auto_f2c.h: no `user` table (this program has no AUTO hooks) */
+#include "auto_f2c.h"
+#include "fm_support.h"
+
+int main(void)
+{
+    enum { NDIM = 4 };
+    double q[2] = {0.05, -0.3}, f[NDIM], dfdu[NDIM * NDIM];
+    for (int k = 0; k < NDIM * NDIM; ++k) dfdu[k] = 7.0;
+    int rc0 = fail("step A failed", FM_SINGULAR, 1.5, q, f, NDIM, 0, dfdu);   /* no dfdu asked */
+    for (int i = 0; i < NDIM; ++i) if (f[i] != FM_FAILED_RESIDUAL) return 10;
+    for (int k = 0; k < NDIM * NDIM; ++k) if (dfdu[k] != 7.0) return 11;
+    int rc1 = fail("step B failed", FM_NOT_FINITE, 2.0, q, f, NDIM, 1, dfdu);  /* dfdu asked */
+    for (int k = 0; k < NDIM * NDIM; ++k) if (dfdu[k] != 0.0) return 12;
+    if (rc0 != 1 || rc1 != 1) return 13;
+    if (FM_FAILED_RESIDUAL != 1e20 || !isfinite(FM_FAILED_RESIDUAL)) return 14;
+    if (fabs(FM_PI - 4.0 * atan(1.0)) > 1e-15 || FM_TWO_PI != 2.0 * FM_PI) return 15;
+    return 0;
+}
+"""
+
+
+def test_header_fail_answers_auto_with_a_huge_finite_residual_and_reports_once(cc, tmp_path, auto_install):
+    # fail() fills AUTO's ndim right-hand sides with FM_FAILED_RESIDUAL, zeroes dfdu only
+    # when AUTO asked for it, returns 1, and reports the first failure only.
+    src = tmp_path / "fail_program.c"
+    src.write_text(FAIL_PROGRAM)
+    exe = tmp_path / "fail_program"
+    proc = compile_c(cc, (*LIB_SOURCES, src), exe, (*WARNING_FLAGS[1:], f"-I{auto_install.include_dir}"))
+    assert proc.stderr == "", proc.stderr
+    run = subprocess.run([str(exe)], capture_output=True, text=True, timeout=30)
+    assert run.returncode == 0
+    assert run.stderr.splitlines() == ["flexmech: step A failed FM_SINGULAR at crank angle u = 1.5, U(1) = 0.05 "
+                                       "(further failures are not reported)"]
+
+
+def test_header_is_warning_free_after_auto_f2c_h_even_where_fail_is_unused(cc, tmp_path, auto_install):
+    # fail() is static inline: a translation unit that includes both headers but never
+    # fails (or a library file, which never sees auto_f2c.h) gets no unused-function warning.
+    src = tmp_path / "unused.c"
+    src.write_text('#define WRAPPER\n#include "auto_f2c.h"\n#include "fm_support.h"\nint unused(void) { return FM_OK; }\n')
+    proc = subprocess.run([cc, *WARNING_FLAGS, f"-I{CSRC}", f"-I{auto_install.include_dir}", "-c", str(src),
+                           "-o", str(tmp_path / "unused.o")], capture_output=True, text=True)
+    assert proc.returncode == 0 and proc.stderr == "", proc.stderr

@@ -4,7 +4,7 @@
  * GENERATED FILE -- DO NOT EDIT.
  *   generator    : flexmech_auto 0.1.0, flexmech_auto/codegen/auto_c.py
  *   model        : flexmech_auto.mechanisms.four_bar:four_bar(n_modes=1, direction=1, branch='open', kinematics='simplified')
- *   content hash : sha256:af8d3ad526de73836b00be1df73588185ca2d48b56c0cda65c67d56772cdc60f  (of everything below this header)
+ *   content hash : sha256:fdaad18cd448f4b7cfffa913ae92bf5c1381c11aae76a3017ee23445e77cd130  (of everything below this header)
  *   regenerate   : python -m flexmech_auto generate four_bar
  * ========================================================================== */
 /*
@@ -41,10 +41,6 @@
 #include "fm_linalg.c"
 #include "fm_newton.c"
 #include "fm_partition.c"
-#endif
-
-#ifndef FM_PI
-#define FM_PI 3.14159265358979323846264338327950288
 #endif
 
 /* State vector u[] (0-based here; AUTO's U(i) is u[i-1]). */
@@ -253,24 +249,6 @@ static void system_derivative(const void *cfg, const double *tq, double tu, cons
         db[3] = -cse_17*cse_33 + cse_21*cse_34 - cse_32*sin(crank_angle) + t_gamma*(-cse_35 - cse_36*cse_7) + t_gamma_d*(cse_0*cse_1*gamma_d - cse_29*cse_3) + t_phi2*((1.0/4.0)*cse_1*cse_12*cse_2*cse_23 - cse_2*cse_23 - 1.0/2.0*cse_3*cse_40 - cse_30*cse_7*gamma_) + t_phi2_d*(2*cse_0*phi2_d - cse_38*gamma_ - cse_39*cse_8);
         db[4] = -cse_19*cse_34 - cse_20*cse_33 + cse_32*cos(crank_angle) + t_gamma*(cse_0*cse_1*gamma_d*phi2_d - cse_3*cse_36) + t_gamma_d*(cse_29*cse_7 + cse_38) + t_phi2*(-cse_0*cse_1*cse_13*cse_23 + (1.0/2.0)*cse_0*cse_1*cse_40 + cse_0*cse_23 - cse_35*gamma_) + t_phi2_d*(cse_0*cse_37*gamma_ + 2*cse_2*phi2_d - cse_39*cse_4);
     }
-}
-
-/* Report a failure once, and answer AUTO with a huge finite residual.  AUTO ignores
- * FUNC's return value, and NaN would defeat its convergence tests (it goes on writing
- * NaN points); a residual of FM_FAILED_RESIDUAL makes its Newton iteration fail to
- * converge, so AUTO halves the step from the last good orbit, as for any hard step. */
-#define FM_FAILED_RESIDUAL 1e20
-static int fail(const char *what, int status, double crank_angle, const double *q_indep, doublereal *f,
-                integer ndim, integer ijac, doublereal *dfdu)
-{
-    char detail[160];
-    snprintf(detail, sizeof detail, "%s at crank angle u = %.6g, %s = %.6g",
-             fm_status_name(status), crank_angle, "gamma", q_indep[0]);
-    fm_report_failure(what, detail);
-    for (int i = 0; i < NDIM_MODEL; ++i) f[i] = FM_FAILED_RESIDUAL;
-    if (ijac != 0)            /* AUTO reads dfdu whenever it asked for it: leave no garbage */
-        for (int k = 0; k < ndim * ndim; ++k) dfdu[k] = 0.0;
-    return 1;
 }
 
 int func(integer ndim, const doublereal *u, const integer *icp,

@@ -4,7 +4,7 @@
  * GENERATED FILE -- DO NOT EDIT.
  *   generator    : flexmech_auto 0.1.0, flexmech_auto/codegen/auto_c.py
  *   model        : flexmech_auto.mechanisms.four_bar_2flex:four_bar_2flex(n_modes=1, kinematics='simplified')
- *   content hash : sha256:d4030887edabba17eec7f7fd8c944474962a9edb9e0e50cc06c50bea51f78e76  (of everything below this header)
+ *   content hash : sha256:387efbad8c15f16f9044bae7f73282b2d56075d75f325991c4b4f08cc2d43c1f  (of everything below this header)
  *   regenerate   : python -m flexmech_auto generate four_bar_2flex
  * ========================================================================== */
 /*
@@ -41,10 +41,6 @@
 #include "fm_linalg.c"
 #include "fm_newton.c"
 #include "fm_partition.c"
-#endif
-
-#ifndef FM_PI
-#define FM_PI 3.14159265358979323846264338327950288
 #endif
 
 /* State vector u[] (0-based here; AUTO's U(i) is u[i-1]). */
@@ -325,24 +321,6 @@ static void system_derivative(const void *cfg, const double *tq, double tu, cons
     }
 }
 
-/* Report a failure once, and answer AUTO with a huge finite residual.  AUTO ignores
- * FUNC's return value, and NaN would defeat its convergence tests (it goes on writing
- * NaN points); a residual of FM_FAILED_RESIDUAL makes its Newton iteration fail to
- * converge, so AUTO halves the step from the last good orbit, as for any hard step. */
-#define FM_FAILED_RESIDUAL 1e20
-static int fail(const char *what, int status, double crank_angle, const double *q_indep, doublereal *f,
-                integer ndim, integer ijac, doublereal *dfdu)
-{
-    char detail[160];
-    snprintf(detail, sizeof detail, "%s at crank angle u = %.6g, %s = %.6g",
-             fm_status_name(status), crank_angle, "gamma", q_indep[0]);
-    fm_report_failure(what, detail);
-    for (int i = 0; i < NDIM_MODEL; ++i) f[i] = FM_FAILED_RESIDUAL;
-    if (ijac != 0)            /* AUTO reads dfdu whenever it asked for it: leave no garbage */
-        for (int k = 0; k < ndim * ndim; ++k) dfdu[k] = 0.0;
-    return 1;
-}
-
 int func(integer ndim, const doublereal *u, const integer *icp,
          const doublereal *par, integer ijac,
          doublereal *f, doublereal *dfdu, doublereal *dfdp)
@@ -365,7 +343,7 @@ int func(integer ndim, const doublereal *u, const integer *icp,
     q[Q_ETA] = eta; qd[Q_ETA] = eta_d;
 
     /* ---- step 1a: dependent coordinates by Newton-Raphson on Phi = 0, from the
-     *      rigid mechanism's assembly (gamma = 0) ---- */
+     *      rigid mechanism's assembly (gamma = eta = 0) ---- */
     AssemblyContext ctx;
     ctx.crank_angle = crank_angle;
     ctx.gamma_ = gamma_;

@@ -4,7 +4,7 @@
  * GENERATED FILE -- DO NOT EDIT.
  *   generator    : flexmech_auto 0.1.0, flexmech_auto/codegen/auto_c.py
  *   model        : flexmech_auto.mechanisms.slider_crank:slider_crank(n_modes=1, kinematics='simplified')
- *   content hash : sha256:41073db651497d7e5e372ac40436d9ef880e2f029f9e1699858242838055c6c7  (of everything below this header)
+ *   content hash : sha256:865cb24535925ba9230fd53c26a64b8e87f2136117ae6fab012693780b5f034e  (of everything below this header)
  *   regenerate   : python -m flexmech_auto generate slider_crank
  * ========================================================================== */
 /*
@@ -41,10 +41,6 @@
 #include "fm_linalg.c"
 #include "fm_newton.c"
 #include "fm_partition.c"
-#endif
-
-#ifndef FM_PI
-#define FM_PI 3.14159265358979323846264338327950288
 #endif
 
 /* State vector u[] (0-based here; AUTO's U(i) is u[i-1]). */
@@ -224,24 +220,6 @@ static void system_derivative(const void *cfg, const double *tq, double tu, cons
         db[3] = cse_27*cos(crank_angle) + t_gamma*(cse_1*cse_3*gamma_d*phi_d - cse_2*cse_30) + t_gamma_d*(cse_24*cse_4 + cse_29) + t_phi*(-cse_1*cse_13*cse_18*cse_3 + (1.0/2.0)*cse_1*cse_3*cse_33 + cse_18*cse_3 - cse_32*gamma_) + t_phi_d*(2*cse_0*phi_d + cse_28*cse_3*gamma_ - cse_31*cse_8);
         db[4] = -cse_27*sin(crank_angle) + t_gamma*(-cse_30*cse_4 - cse_32) + t_gamma_d*(cse_1*cse_3*gamma_d - cse_2*cse_24) + t_phi*((1.0/4.0)*cse_0*cse_1*cse_12*cse_18 - cse_0*cse_18 - 1.0/2.0*cse_2*cse_33 - cse_25*cse_4*gamma_) + t_phi_d*(-cse_29*gamma_ + 2*cse_3*phi_d - cse_31*cse_5);
     }
-}
-
-/* Report a failure once, and answer AUTO with a huge finite residual.  AUTO ignores
- * FUNC's return value, and NaN would defeat its convergence tests (it goes on writing
- * NaN points); a residual of FM_FAILED_RESIDUAL makes its Newton iteration fail to
- * converge, so AUTO halves the step from the last good orbit, as for any hard step. */
-#define FM_FAILED_RESIDUAL 1e20
-static int fail(const char *what, int status, double crank_angle, const double *q_indep, doublereal *f,
-                integer ndim, integer ijac, doublereal *dfdu)
-{
-    char detail[160];
-    snprintf(detail, sizeof detail, "%s at crank angle u = %.6g, %s = %.6g",
-             fm_status_name(status), crank_angle, "gamma", q_indep[0]);
-    fm_report_failure(what, detail);
-    for (int i = 0; i < NDIM_MODEL; ++i) f[i] = FM_FAILED_RESIDUAL;
-    if (ijac != 0)            /* AUTO reads dfdu whenever it asked for it: leave no garbage */
-        for (int k = 0; k < ndim * ndim; ++k) dfdu[k] = 0.0;
-    return 1;
 }
 
 int func(integer ndim, const doublereal *u, const integer *icp,

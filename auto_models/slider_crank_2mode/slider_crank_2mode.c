@@ -4,7 +4,7 @@
  * GENERATED FILE -- DO NOT EDIT.
  *   generator    : flexmech_auto 0.1.0, flexmech_auto/codegen/auto_c.py
  *   model        : flexmech_auto.mechanisms.slider_crank:slider_crank(n_modes=2, kinematics='simplified')
- *   content hash : sha256:5cd7b294d9f888c23acf9134543d4a7a05d9b8ca81fef82abe72fc052f3872d2  (of everything below this header)
+ *   content hash : sha256:f5434261a93e38af88bacb867660c9208ba8495f907bc4f85118f09836833801  (of everything below this header)
  *   regenerate   : python -m flexmech_auto generate slider_crank_2mode
  * ========================================================================== */
 /*
@@ -41,10 +41,6 @@
 #include "fm_linalg.c"
 #include "fm_newton.c"
 #include "fm_partition.c"
-#endif
-
-#ifndef FM_PI
-#define FM_PI 3.14159265358979323846264338327950288
 #endif
 
 /* State vector u[] (0-based here; AUTO's U(i) is u[i-1]). */
@@ -279,24 +275,6 @@ static void system_derivative(const void *cfg, const double *tq, double tu, cons
     }
 }
 
-/* Report a failure once, and answer AUTO with a huge finite residual.  AUTO ignores
- * FUNC's return value, and NaN would defeat its convergence tests (it goes on writing
- * NaN points); a residual of FM_FAILED_RESIDUAL makes its Newton iteration fail to
- * converge, so AUTO halves the step from the last good orbit, as for any hard step. */
-#define FM_FAILED_RESIDUAL 1e20
-static int fail(const char *what, int status, double crank_angle, const double *q_indep, doublereal *f,
-                integer ndim, integer ijac, doublereal *dfdu)
-{
-    char detail[160];
-    snprintf(detail, sizeof detail, "%s at crank angle u = %.6g, %s = %.6g",
-             fm_status_name(status), crank_angle, "gamma1", q_indep[0]);
-    fm_report_failure(what, detail);
-    for (int i = 0; i < NDIM_MODEL; ++i) f[i] = FM_FAILED_RESIDUAL;
-    if (ijac != 0)            /* AUTO reads dfdu whenever it asked for it: leave no garbage */
-        for (int k = 0; k < ndim * ndim; ++k) dfdu[k] = 0.0;
-    return 1;
-}
-
 int func(integer ndim, const doublereal *u, const integer *icp,
          const doublereal *par, integer ijac,
          doublereal *f, doublereal *dfdu, doublereal *dfdp)
@@ -317,7 +295,7 @@ int func(integer ndim, const doublereal *u, const integer *icp,
     q[Q_GAMMA2] = gamma2; qd[Q_GAMMA2] = gamma2_d;
 
     /* ---- step 1a: dependent coordinates by Newton-Raphson on Phi = 0, from the
-     *      rigid mechanism's assembly (gamma = 0) ---- */
+     *      rigid mechanism's assembly (gamma1 = gamma2 = 0) ---- */
     AssemblyContext ctx;
     ctx.crank_angle = crank_angle;
     ctx.gamma1 = gamma1;

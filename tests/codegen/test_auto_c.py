@@ -11,11 +11,11 @@ import scipy.optimize
 import sympy as sp
 
 from flexmech_auto.codegen.auto_c import layout_of
-from flexmech_auto.codegen.catalog import CATALOG, catalog_entry
-from flexmech_auto.codegen.write import render_model_files
+from flexmech_auto.catalog import CATALOG, catalog_entry
+from flexmech_auto.generate import render_model_files
 from flexmech_auto.eom import derive_eom
 from flexmech_auto.native import NativeFunc, build_shared_library
-from flexmech_auto.pipeline import CSRC, CSRC_SOURCES
+from flexmech_auto.codegen.support import CSRC, CSRC_SOURCES
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -32,7 +32,7 @@ def test_committed_auto_models_equal_a_fresh_generation(name):
 
 def test_generation_is_deterministic_across_processes():
     # A fresh interpreter (another hash seed) renders the same bytes.
-    code = "from flexmech_auto.codegen.write import render_model_files as r; import sys; sys.stdout.write(r('slider_crank')['slider_crank.c'])"
+    code = "from flexmech_auto.generate import render_model_files as r; import sys; sys.stdout.write(r('slider_crank')['slider_crank.c'])"
     runs = [subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT,
                            env={**os.environ, "PYTHONHASHSEED": seed}, check=True).stdout for seed in ("1", "2")]
     assert runs[0] == runs[1] == render_model_files("slider_crank")["slider_crank.c"]
@@ -46,6 +46,39 @@ def test_generated_c_compiles_without_warnings(name, auto_install, tmp_path):
                           capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
     assert "warning" not in proc.stderr, proc.stderr
+
+
+@pytest.mark.parametrize("name", sorted(CATALOG))
+def test_shared_helpers_come_from_fm_support_h(name):
+    # FM_PI, FM_FAILED_RESIDUAL and fail() are hand-written once, in csrc/fm_support.h,
+    # which every model includes; no generated model carries its own copy.
+    text = (ROOT / "auto_models" / name / f"{name}.c").read_text()
+    assert '#include "fm_support.h"' in text
+    for definition in ("#define FM_PI", "#define FM_FAILED_RESIDUAL", "static int fail(", "snprintf("):
+        assert definition not in text, definition
+    assert text.count("return fail(") == 3          # steps 1a, 1b and 2
+    header = (CSRC / "fm_support.h").read_text()
+    for definition in ("#define FM_PI ", "#define FM_FAILED_RESIDUAL 1e20", "static inline int fail("):
+        assert header.count(definition) == 1, definition
+
+
+# The independent (modal) coordinates each catalog model carries in AUTO's state.
+MODAL_COORDINATES = {"four_bar": "gamma", "four_bar_cw": "gamma", "four_bar_crossed": "gamma",
+                     "four_bar_2flex": "gamma = eta", "slider_crank": "gamma", "slider_crank_2mode": "gamma1 = gamma2"}
+
+
+def test_every_catalog_model_has_its_modal_coordinates_listed():
+    assert sorted(MODAL_COORDINATES) == sorted(CATALOG)
+
+
+@pytest.mark.parametrize("name", sorted(CATALOG))
+def test_newton_start_comment_names_the_models_own_modal_coordinates(name):
+    # Step 1a starts from the rigid assembly: every independent coordinate of the model at
+    # 0 (the follower's eta too, both modes of slider_crank_2mode), not just "gamma".
+    text = (ROOT / "auto_models" / name / f"{name}.c").read_text()
+    for k, coordinate in enumerate(MODAL_COORDINATES[name].split(" = ")):
+        assert f"    U_{coordinate.upper()} = {k}," in text         # U(k+1) is that coordinate
+    assert f"rigid mechanism's assembly ({MODAL_COORDINATES[name]} = 0) ---- */" in text
 
 
 # Parameter ranges for random states, per parameter name (a four-bar's R1 stays a
