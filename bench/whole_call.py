@@ -115,8 +115,8 @@ def careful_run(model, work: Path) -> dict:
     """One careful stand-alone run (homotopy, then sweep): AUTO wall seconds and labels."""
     c1, c2 = careful_constants(model.layout)
     work.mkdir(parents=True, exist_ok=True)
-    h = bare_auto(model.executable, write_constants(work / "c.careful.homotopy", c1), work / "homotopy")
-    s = bare_auto(model.executable, write_constants(work / "c.careful.sweep", c2), work / "sweep",
+    h = bare_auto(model.executable, write_constants(c1, work / "c.careful.homotopy"), work / "homotopy")
+    s = bare_auto(model.executable, write_constants(c2, work / "c.careful.sweep"), work / "sweep",
                   restart=work / "homotopy" / "fort.8")
     events, points = [], 0
     for branch in read_fort7(work / "sweep" / "fort.7"):
@@ -405,7 +405,7 @@ def process_start(model, work: Path) -> float:
     c1 = homotopy_constants(model.layout, "R1", VALUES["R1"]).with_(
         PAR={"V": V_MIN, "M": VALUES["M"], "mu1": VALUES["mu1"], "F": 0.0, "R1": 0.0}, NMX=1)
     work.mkdir(parents=True, exist_ok=True)
-    path = write_constants(work / "c.nmx1", c1)
+    path = write_constants(c1, work / "c.nmx1")
     return min(bare_auto(model.executable, path, work / "nmx1") for _ in range(START_REPEATS))
 
 
@@ -426,8 +426,8 @@ def floor(model, install: AutoInstall, call_dir: Path, work: Path, warm_s: float
                            work / "counted")
     # the careful stand-alone run, counted the same way: where its time goes
     c1, c2 = careful_constants(model.layout)
-    careful = counted_runs(counting, {"homotopy": write_constants(work / "c.careful.homotopy", c1),
-                                      "sweep": write_constants(work / "c.careful.sweep", c2)}, work / "careful")
+    careful = counted_runs(counting, {"homotopy": write_constants(c1, work / "c.careful.homotopy"),
+                                      "sweep": write_constants(c2, work / "c.careful.sweep")}, work / "careful")
     # the same two runs with the call's own executable, bare: the AUTO time of the curve
     # and through the pipeline's runner (run_auto: scratch directory, NaN watch, renames)
     auto = {}

@@ -174,7 +174,7 @@ def _step(model, event, restart: Path, ntst: int, h: float, sign: int, V_range, 
     c = sweep_constants(model.layout, model.entry.continuation, *V_range, 1.0, irs=event.label).with_(
         IRS=event.label, DS=sign * h, DSMAX=h, DSMIN=h / 10, IADS=0, NMX=2, NPR=1, ILP=0, ISP=1, NTST=ntst,
         UZSTOP={})
-    r = run_auto(model.executable, write_constants(work / f"c.in.{tag}", c), work, tag, restart=restart)
+    r = run_auto(model.executable, write_constants(c, work / f"c.in.{tag}"), work, tag, restart=restart)
     points = [(b, i) for b in read_fort7(r.b) for i in range(len(b.pt))]
     if len(points) < 2:
         raise AutoError(f"side run {tag} from label {event.label} of s.{event.source} wrote {len(points)} point(s)")

@@ -42,7 +42,7 @@ def test_slider_crank_curve_from_an_installed_wheel_in_another_directory(auto_in
     elsewhere = tmp_path / "elsewhere"
     elsewhere.mkdir()
     env = {**os.environ, "AUTO_DIR": str(auto_install.root), "FLEXMECH_CACHE": str(tmp_path / "cache")}
-    where = _run([python, "-c", "import flexmech_auto.pipeline as p; print(p.__file__); print(p.CSRC)"],
+    where = _run([python, "-c", "import flexmech_auto.codegen.support as p; print(p.__file__); print(p.CSRC)"],
                  cwd=elsewhere, env=env).stdout.split()
     assert where[0].startswith(str(venv)) and where[1].startswith(str(venv)) and where[1].endswith("_csrc")
     _run([venv / "bin" / "flexmech", "curve", "slider_crank", "--set", "R1=0.04", "--set", "M=2", "--set", "mu1=0.085",

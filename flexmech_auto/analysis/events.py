@@ -31,7 +31,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from . import stability
-from .resonance import Event, RejectedLabel, ResonanceCurve
+from .resonance import Event, RejectedLabel, ResonanceCurve, Unresolved
 from .stability import LABEL_TOL, Counts
 
 # A fold lies where V is extremal along the curve: AUTO's fold point may lie short of a
@@ -78,6 +78,24 @@ class Change:
         """(V, amplitude) pairs of the two orbits bracketing the change."""
         return ((float(run.V[self.lo]), float(run.V[self.hi])),
                 (float(run.amplitude[self.lo]), float(run.amplitude[self.hi])))
+
+    @property
+    def event_type(self) -> str:
+        """The event type the change would be: its crossing, a pair's label type, or the
+        side a near miss comes close to."""
+        return self.label.type if self.kind == "pair" else self.near_kind if self.kind == "near" else self.kind
+
+    def unresolved(self, run: ResonanceCurve, source: str, reason: str) -> Unresolved:
+        """The change reported unresolved, with its bracket on `run`, the run that
+        looked for it (`source`) and why it was not located."""
+        (w0, w1), (b0, b1) = self.bracket(run)
+        return Unresolved(self.event_type, (w0, w1), (b0, b1), self.counts_before, self.counts_after, source, reason)
+
+    def refuted(self, run: ResonanceCurve, source: str, reason: str) -> RejectedLabel:
+        """The count change rejected: a finer run shows no crossing of its kind there (no
+        AUTO label: label 0, at the bracket's first orbit of `run`, the run `source`)."""
+        (w0, _), (b0, _) = self.bracket(run)
+        return RejectedLabel(self.kind, w0, b0, source, 0, reason)
 
 
 @dataclass(frozen=True)

@@ -156,6 +156,12 @@ class Unresolved:
     reason: str
     piece: int = 0
 
+    @classmethod
+    def reversal(cls, run: "ResonanceCurve", i: int, source: str, reason: str) -> "Unresolved":
+        """The continuation's turn in V between points i - 1 and i of `run`, no fold."""
+        return cls("reversal", (float(run.V[i - 1]), float(run.V[i])),
+                   (float(run.amplitude[i - 1]), float(run.amplitude[i])), None, None, source, reason)
+
     def to_dict(self) -> dict:
         c = lambda x: None if x is None else list(x.as_tuple())
         return {"kind": self.kind, "V": list(self.V), "amplitude": list(self.amplitude),

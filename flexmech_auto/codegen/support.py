@@ -11,7 +11,7 @@ from importlib import resources
 from pathlib import Path
 
 # The C files compiled with every model: dense LU, the Newton solve of the loop-closure
-# constraints and the partitioned right-hand side (csrc/README.md).
+# constraints and the partitioned right-hand side (each file says what it owns).
 CSRC_SOURCES = ("fm_linalg.c", "fm_newton.c", "fm_partition.c")
 
 

@@ -162,7 +162,8 @@ def locus_constants(layout: ModelLayout, located_in: str, second: str, irs: int 
                    UZSTOP=stops, **{**LOCUS_STEPS, "DS": ds})
 
 
-def write_constants(path: Path, constants: AutoConstants) -> Path:
-    """`constants` rendered into `path`, atomically; returns `path` (for `run_auto`)."""
+def write_constants(constants: AutoConstants, path: Path) -> Path:
+    """`constants` rendered into `path`, atomically; returns `path` (for `run_auto`).
+    The argument order of `fortfiles.write_constants`, which writes parsed constants."""
     write_text_atomic(path, render_constants(constants))
     return path

@@ -27,7 +27,7 @@ import numpy as np
 
 from ..analysis.events import Change, account_run, merge_events
 from ..analysis.geometry import segment_distances
-from ..analysis.resonance import RejectedLabel, ResonanceCurve, Unresolved
+from ..analysis.resonance import RejectedLabel, ResonanceCurve
 from ..fortfiles import ParseError, read_fort8
 from ..runner import AutoError
 from .constants import AutoConstants
@@ -97,13 +97,6 @@ def saved_labels(solutions: Path) -> list[tuple[int, int]]:
         return []
 
 
-def unresolved_change(c: Change, run: ResonanceCurve, source: str, reason: str) -> Unresolved:
-    """The pending change `c` of `run` reported unresolved, with its bracket."""
-    (w0, w1), (b0, b1) = c.bracket(run)
-    kind = c.label.type if c.kind == "pair" else c.near_kind if c.kind == "near" else c.kind
-    return Unresolved(kind, (w0, w1), (b0, b1), c.counts_before, c.counts_after, source, reason)
-
-
 def relocate(ctx: RunContext, run: ResonanceCurve, group: list[Change], run_name: str, tag: str,
              constants: AutoConstants, solutions: Path, labels: list, seed: Path | None, depth: int,
              scale: tuple[float, float]) -> Found:
@@ -117,7 +110,7 @@ def relocate(ctx: RunContext, run: ResonanceCurve, group: list[Change], run_name
     def unresolved(reason: str) -> Found:
         ctx.tell(f"  {what} between V = {v0:.6g} and {v1:.6g} not located: {reason}")
         # a "near" change is only a suspicion, no count change: nothing to report
-        return Found([], [], [unresolved_change(c, run, run_name, reason) for c in group if c.kind != "near"])
+        return Found([], [], [c.unresolved(run, run_name, reason) for c in group if c.kind != "near"])
 
     if not ctx.ledger.take_rerun():
         return unresolved(f"the curve's budget of {MAX_RERUNS} re-runs is spent")
@@ -179,7 +172,7 @@ def relocate(ctx: RunContext, run: ResonanceCurve, group: list[Change], run_name
                 (w0, w1), _ = x.bracket(sub)
                 reason = f"still pending after {depth} rounds (DSMAX = {dsmax:.3g})"
                 ctx.tell(f"  {x.kind} between V = {w0:.6g} and {w1:.6g} not located: {reason}")
-                found.unresolved.append(unresolved_change(x, sub, tag, reason))
+                found.unresolved.append(x.unresolved(sub, tag, reason))
             continue
         deeper = relocate(ctx, sub, g, tag, f"{tag}.{k}", c, result.s, sub_labels, None, depth + 1, scale)
         found.events.extend(deeper.events)
@@ -196,12 +189,11 @@ def relocate(ctx: RunContext, run: ResonanceCurve, group: list[Change], run_name
                 and not any(u.kind == x.kind for u in found.unresolved):
             # The finer run crosses nothing of this kind between the bracket's two orbits:
             # the coarser run's counts were off at one of them (its mesh or its step).
-            (w0, w1), (b0, b1) = x.bracket(run)
+            (w0, w1), _ = x.bracket(run)
             fine = (sub.counts[j0], sub.counts[j1])
-            found.rejected.append(RejectedLabel(x.kind, w0, b0, run_name, 0,
-                                                f"count change {x.counts_before} -> {x.counts_after} between "
-                                                f"V = {w0:.6g} and {w1:.6g} is not there in re-run {tag} (NTST "
-                                                f"{c.settings['NTST']}, DSMAX {dsmax:.3g}: {fine[0]} -> {fine[1]})"))
+            found.rejected.append(x.refuted(run, run_name, f"count change {x.counts_before} -> {x.counts_after} between "
+                                            f"V = {w0:.6g} and {w1:.6g} is not there in re-run {tag} (NTST "
+                                            f"{c.settings['NTST']}, DSMAX {dsmax:.3g}: {fine[0]} -> {fine[1]})"))
             ctx.tell(f"  no {x.kind} there with finer steps and mesh: the coarser run's counts were off")
     found = Found(merge_events(found.events), found.rejected, list(dict.fromkeys(found.unresolved)))
     if found.events:

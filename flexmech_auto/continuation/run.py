@@ -92,7 +92,7 @@ class RunContext:
 def run_constants(ctx: RunContext, constants: AutoConstants, name: str, restart: Path | None = None) -> RunResult:
     """The run step: ``c.in.NAME`` written (atomically) into the context's directory,
     AUTO run there (its files ``b./s./d.NAME``), the run counted in the ledger."""
-    result = run_auto(ctx.model.executable, write_constants(ctx.raw / f"c.in.{name}", constants), ctx.raw, name,
+    result = run_auto(ctx.model.executable, write_constants(constants, ctx.raw / f"c.in.{name}"), ctx.raw, name,
                       restart=restart)
     ctx.ledger.add(result)
     return result

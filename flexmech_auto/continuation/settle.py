@@ -14,8 +14,8 @@ bracket.  A rejected fold at which the run turns in V with no multiplier near +1
 reversal: the stretch before it is re-run with smaller steps (`restart_past`) and, where
 that re-run goes on, the sweep goes on from it.
 
-Every curve, locus-free branch and doubled branch is settled here and nowhere else;
-`Unresolved` records are built only in this module and `relocate.py`.
+Every curve and doubled branch is settled here and nowhere else (its records built by
+`analysis.events.Change.unresolved`, `Unresolved.reversal` and `RejectedLabel.of`).
 """
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ from ..fortfiles import ParseError, read_fort8
 from ..runner import AutoError, RunResult
 from .constants import AutoConstants
 from .relocate import (EXTRA_STEPS, REFINE_FACTOR, REFINE_NTST, RERUN_WORKERS, STEP_MARGIN, group_changes,
-                       relocate, saved_labels, unresolved_change)
+                       relocate, saved_labels)
 from .run import RunContext, read_run, run_constants, within_stops
 
 # A sweep that reverses without a fold is restarted past the reversal at most this often.
@@ -54,7 +54,7 @@ def settle(ctx: RunContext, run: ResonanceCurve, result: RunResult, constants: A
     if not refine:
         # every count change and every on-target label without one stays unresolved; a
         # multiplier that only comes near the circle claimed nothing
-        pending = [unresolved_change(c, run, result.name, NOT_RERUN) for c in account.pending]
+        pending = [c.unresolved(run, result.name, NOT_RERUN) for c in account.pending]
         return run.with_events(account.events, account.rejected, pending), [result.name]
     return _settle_sweep(ctx, run, account, result, constants, seed, 1)
 
@@ -113,10 +113,8 @@ def _settle_sweep(ctx: RunContext, run: ResonanceCurve, account: RunAccount, res
                                          key=lambda e: (e.index, e.between)))
             settled = settled.with_events(events)
         elif reversal is not None:
-            settled = settled.with_events(settled.events, settled.rejected, settled.unresolved + [Unresolved(
-                "reversal", (float(run.V[reversal - 1]), float(run.V[reversal])),
-                (float(run.amplitude[reversal - 1]), float(run.amplitude[reversal])), None, None, result.name,
-                REVERSAL_KEPT)])
+            settled = settled.with_events(settled.events, settled.rejected, settled.unresolved + [
+                Unresolved.reversal(run, reversal, result.name, REVERSAL_KEPT)])
         return settled, [result.name] + ([past[2]] if past is not None else [])
     _, bridge, bridge_name, r3, run3 = past
     cut = settle_run(ctx, slice_run(run, 0, reversal), result, constants, seed=seed)
