@@ -24,9 +24,7 @@ class EventComparison:
 
     @property
     def relative_error(self) -> float | None:
-        if self.computed_V is None:
-            return None
-        return abs(self.computed_V - self.paper.V) / abs(self.paper.V)
+        return relative_error(self.computed_V, self.paper.V)
 
     def rounds_to_paper(self, margin: float = 0.0) -> bool:
         """Whether the computed speed rounds to the printed one: ``|error| <=`` half a unit in
@@ -46,14 +44,28 @@ def compare_with_paper(curve: ResonanceCurve, paper_events) -> list[EventCompari
     return rows
 
 
+def csv_and_markdown(csv_columns: list[str], md_columns: list[str], rows: list[tuple[list, list]]) -> tuple[str, str]:
+    """(CSV text, Markdown text) of a comparison with the paper: the one renderer of such
+    tables, each row as (CSV cells, Markdown cells), already formatted."""
+    csv = [",".join(csv_columns)] + [",".join(c) for c, _ in rows]
+    md = ["| " + " | ".join(md_columns) + " |", "|" + "---|" * len(md_columns)] + [
+        "| " + " | ".join(m) + " |" for _, m in rows]
+    return "\n".join(csv) + "\n", "\n".join(md) + "\n"
+
+
+def relative_error(computed: float | None, paper: float) -> float | None:
+    """|computed - paper| / |paper|, None without a computed value."""
+    return None if computed is None else abs(computed - paper) / abs(paper)
+
+
 def comparison_table(rows: list[EventComparison]) -> tuple[str, str]:
     """(CSV text, Markdown text) of the comparison."""
-    csv = ["M,R1,type,order,paper_V,computed_V,relative_error,source"]
-    md = ["| M | R1 | event | paper V | computed V | relative error | paper source |", "|---|---|---|---|---|---|---|"]
+    out = []
     for r in rows:
         p = r.paper
         cv = "" if r.computed_V is None else f"{r.computed_V:.6f}"
         err = "" if r.relative_error is None else f"{r.relative_error:.2e}"
-        csv.append(f"{p.M:g},{p.R1:g},{p.type},{p.order},{p.V},{cv},{err},\"{p.source}\"")
-        md.append(f"| {p.M:g} | {p.R1:g} | {p.type} #{p.order} | {p.V} | {cv or 'not found'} | {err or '-'} | {p.source} |")
-    return "\n".join(csv) + "\n", "\n".join(md) + "\n"
+        out.append(([f"{p.M:g}", f"{p.R1:g}", p.type, f"{p.order}", f"{p.V}", cv, err, f'"{p.source}"'],
+                    [f"{p.M:g}", f"{p.R1:g}", f"{p.type} #{p.order}", f"{p.V}", cv or "not found", err or "-", p.source]))
+    return csv_and_markdown(["M", "R1", "type", "order", "paper_V", "computed_V", "relative_error", "source"],
+                            ["M", "R1", "event", "paper V", "computed V", "relative error", "paper source"], out)

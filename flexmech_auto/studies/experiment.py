@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..analysis.paper import csv_and_markdown, relative_error
 from ..analysis.resonance import ResonanceCurve
 from ..maps.cascade import compute_cascade
 from ..maps.sweep import run_sweep
@@ -73,19 +74,21 @@ def compute_experiment(out: str | os.PathLike, *, M: float | None = None, rpm_ma
 
 def experiment_table(cases: list[ExperimentCase]) -> tuple[str, str]:
     """(CSV, Markdown) of the paper's section 4.1.2 speeds next to the computed ones."""
-    csv = ["crank_in,R1,type,which,paper_rpm,computed_rpm,relative_error,tolerance,source"]
-    md = ["| crank [in] | R1 = a/L | event | paper [rpm] | computed [rpm] | relative error | tolerance |",
-          "|---|---|---|---|---|---|---|"]
+    rows = []
     for case in cases:
         for e, rpm, which in case.comparisons:
             paper = e.rpm_low if which in ("", "low end") else e.rpm_high
-            err = None if rpm is None else abs(rpm - paper) / paper
+            err = relative_error(rpm, paper)
             cv = "" if rpm is None else f"{rpm:.1f}"
             es = "" if err is None else f"{err:.2e}"
             label = e.type + (f" ({which})" if which else "")
-            csv.append(f"{case.crank_length_in:g},{case.R1:.6f},{e.type},{which},{paper:g},{cv},{es},{e.rel_tol:g},\"{e.source}\"")
-            md.append(f"| {case.crank_length_in:g} | {case.R1:.5f} | {label} | {paper:g} | {cv or 'not found'} | {es or '-'} | {e.rel_tol:g} |")
-    return "\n".join(csv) + "\n", "\n".join(md) + "\n"
+            rows.append(([f"{case.crank_length_in:g}", f"{case.R1:.6f}", e.type, which, f"{paper:g}", cv, es,
+                          f"{e.rel_tol:g}", f'"{e.source}"'],
+                         [f"{case.crank_length_in:g}", f"{case.R1:.5f}", label, f"{paper:g}", cv or "not found",
+                          es or "-", f"{e.rel_tol:g}"]))
+    return csv_and_markdown(
+        ["crank_in", "R1", "type", "which", "paper_rpm", "computed_rpm", "relative_error", "tolerance", "source"],
+        ["crank [in]", "R1 = a/L", "event", "paper [rpm]", "computed [rpm]", "relative error", "tolerance"], rows)
 
 
 # The 1 in crank's cascade is computed over this window of crank speed [rpm]: around the
