@@ -10,6 +10,7 @@ import threading
 from pathlib import Path
 
 from .. import __version__
+from ..progress import to_stderr
 from ..runner import AutoInstall
 
 
@@ -279,7 +280,7 @@ def modes_study_command(args: argparse.Namespace) -> int:
     install = AutoInstall.locate(args.auto_dir)
     study = run_modes_study(Path(args.out), install=install, workers=args.workers,
                             boundaries=not args.no_boundaries,
-                            progress=lambda m: print(m, file=sys.stderr, flush=True))
+                            progress=to_stderr)
     for (name, R1), curve in study.curves.items():
         _warn_unresolved(curve, f" {name}, R1 = {R1:g}:")
     print(study.summary)
@@ -299,7 +300,7 @@ def follower_study_command(args: argparse.Namespace) -> int:
         raise ValueError(f"--S3 takes stiffness ratios EI3/EI > 0, got {args.S3!r}")
     study = run_flexible_follower_study(args.out, install=AutoInstall.locate(args.auto_dir), workers=args.workers,
                                         S3_values=S3, boundaries=not args.no_boundaries,
-                                        progress=lambda m: print(m, file=sys.stderr))
+                                        progress=to_stderr)
     text = study.files["events_md"].read_text()
     print(text.split("## Events against", 1)[0].rstrip())
     print("wrote " + ", ".join(str(p) for p in study.files.values()))
