@@ -12,6 +12,7 @@ from __future__ import annotations
 import os
 import time
 from concurrent.futures import ThreadPoolExecutor
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -184,10 +185,8 @@ def compute_curve(
             c2 = sweep_constants(model.layout, cont, V_min, V_max, amp_max, irs="UZ1").with_(**(sweep_overrides or {}))
             ways = both_ways(ctx, Ways(
                 c2, r1.s, {+1: f"sweep{tag}", -1: f"sweep{tag}-"}, signs=(+1,) if k == 0 else (-1, +1),
-                # AUTO takes DS as its first step even above DSMAX: never past DSMAX here,
-                # so that every step of a sweep is at most DSMAX (the re-runs' budgets)
-                ds=lambda c, sign: sign * min(abs(c.DS), c.DSMAX),
-                settle=lambda ctx, run, result, c, seed=r1.s: settle(ctx, run, result, c, seed=seed, refine=refine)))
+                # every step of a sweep at most DSMAX (the re-runs' budgets), its first too
+                clip_ds=True, settle=partial(settle, seed=r1.s, refine=refine)))
             for way in ways:
                 for r in way.names:
                     raw_files.update({f"{kind}.{r}": ctx.raw / f"{kind}.{r}" for kind in "bsd"})

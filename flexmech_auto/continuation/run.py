@@ -147,7 +147,9 @@ class Ways:
     result, constants) -> (run, names)`, None: the run as read).
 
     `parallel`: the ways need nothing from each other and run side by side (the caller
-    says so when it has a core to spare).  `what` names the thing for progress lines (a piece, a branch)."""
+    says so when it has a core to spare).  `what` names the thing for progress lines (a
+    piece, a branch); `clip_ds` keeps the first step within DSMAX; `failures` are the
+    errors that end one way, said, rather than the call."""
 
     constants: AutoConstants
     restart: Path | None
@@ -157,12 +159,14 @@ class Ways:
     settle: Callable | None = None
     parallel: bool = False
     what: str = "piece"
-    ds: Callable[[AutoConstants, int], float] | None = None
+    clip_ds: bool = False
     failures: tuple = ()
 
-
-def _ds(constants: AutoConstants, sign: int) -> float:
-    return sign * abs(constants.DS)
+    def first_step(self, sign: int) -> float:
+        """DS of the way of `sign`: the constants' own DS with that sign; with `clip_ds`,
+        never past DSMAX (AUTO takes DS as its first step even above DSMAX)."""
+        ds = min(abs(self.constants.DS), self.constants.DSMAX) if self.clip_ds else abs(self.constants.DS)
+        return sign * ds
 
 
 def read_curve(ctx: RunContext, result: RunResult, constants: AutoConstants) -> ResonanceCurve:
@@ -172,7 +176,7 @@ def read_curve(ctx: RunContext, result: RunResult, constants: AutoConstants) -> 
 
 def _one_way(ctx: RunContext, ways: Ways, sign: int) -> Way | None:
     name = ways.names[sign]
-    c = ways.constants.with_(DS=(ways.ds or _ds)(ways.constants, sign))
+    c = ways.constants.with_(DS=ways.first_step(sign))
     try:
         result = run_constants(ctx, c, name, restart=ways.restart)
         if result.stopped:

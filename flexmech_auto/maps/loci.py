@@ -69,7 +69,7 @@ def compute_locus(model: Model, curve: ResonanceCurve, event: Event, bounds: dic
     last = int(branches[-1].lab[-1])
     ways = both_ways(ctx, Ways(c0.with_(IRS=last), start.s, {+1: f"{tag}.fw", -1: f"{tag}.bw"}, signs=(+1, -1),
                                read=_read_locus(bounds, (model.homotopy, model.continuation, model.amplitude)),
-                               ds=lambda c, sign: sign * LOCUS_DS, parallel=workers > 1))
+                               parallel=workers > 1))
     bw = [cols for way in ways if way is not None and way.sign < 0 for cols in way.run]
     fw = [cols for way in ways if way is not None and way.sign > 0 for cols in way.run]
     # the backward run reversed (its branches in reverse order too), then the forward run
