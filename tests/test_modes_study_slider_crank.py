@@ -1,7 +1,8 @@
 """Slider-crank of the paper's Fig. 4 (section 4.1.1: M = 2, mu1 = 0.085, F = 0, V 0.1 to
 1.35) with 1, 3 and 4 bending modes and with exact kinematics: the convergence study
 (`flexmech_auto.studies.modes`) against the real AUTO, at R1 = 0.04 and 0.2, and its
-bookkeeping (resonance labels, event matching) on synthetic input.
+bookkeeping (resonance labels of `studies.mode_resonances`, event matching of
+`studies.compare`) on synthetic input.
 
 The AUTO part runs the study once (no boundary maps, exact kinematics with 1 mode only):
 about 40 s on 2 cores, most of it the 4-mode curve at R1 = 0.2.
@@ -14,8 +15,9 @@ import re
 import pytest
 
 from flexmech_auto.catalog import model_name
-from flexmech_auto.studies.modes import (CaseEvent, Resonance, case_events, group_by_modes, match_events,
-                                         nearest_resonance, resonances, run_modes_study)
+from flexmech_auto.studies.compare import CaseEvent, case_events, group_by_modes, match_events
+from flexmech_auto.studies.mode_resonances import Resonance, nearest_resonance, resonances
+from flexmech_auto.studies.modes import run_modes_study
 
 R1_CASES = (0.04, 0.2)
 MODES = (1, 3, 4)

@@ -41,7 +41,7 @@ from ..maps.boundaries import compute_boundaries, seed_crank_lengths
 from ..maps.sweep import run_sweep
 from ..reference import FOUR_BAR_FIG8
 from ..runner import AutoInstall
-from .modes import case_events, locus_offsets, match_events
+from .compare import case_events, locus_offsets, match_events
 
 RIGID, FLEXIBLE = "four_bar", "four_bar_2flex"
 VALUES = dict(FOUR_BAR_FIG8["fixed"])          # R3 = 0.7, R4 = 0.9, M = 2, mu1 = 0.01
