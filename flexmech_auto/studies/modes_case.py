@@ -13,7 +13,7 @@ from ..maps.boundaries import Boundaries
 from ..reference import SLIDER_CRANK_F, SLIDER_CRANK_MU1
 
 BASE_MODEL = "slider_crank"
-# The Fig. 4 study of cli._cmd_slider_crank_study.
+# The Fig. 4 study of studies.paper.slider_crank_study.
 VALUES = {"M": 2.0, "mu1": SLIDER_CRANK_MU1, "F": SLIDER_CRANK_F}
 V_MIN, V_MAX, AMP_MAX = 0.1, 1.35, 0.5
 # The boundary maps (the Makefile's `boundaries` target, default seeds, no sweep).
