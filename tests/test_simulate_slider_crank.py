@@ -52,7 +52,7 @@ def period_doubled(model, curve_dir: Path, event, V_range, work: Path):
     c = sweep_constants(model.layout, "V", *V_range, 0.5, irs=event.label)
     c = c.with_(ISW=-1, NPR=2, NMX=200, DS=0.002, DSMAX=0.002, NTST=80)
     work.mkdir(parents=True, exist_ok=True)
-    return run_auto(model.executable, write_constants(work / "c.pd", c), work, "pd",
+    return run_auto(model.executable, write_constants(c, work / "c.pd"), work, "pd",
                     restart=Path(curve_dir) / "raw" / f"s.{event.source}")
 
 
