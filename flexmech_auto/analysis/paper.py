@@ -54,7 +54,7 @@ def csv_and_markdown(csv_columns: list[str], md_columns: list[str], rows: list[t
 
 
 def relative_error(computed: float | None, paper: float) -> float | None:
-    """|computed - paper| / |paper|, None without a computed value."""
+    """``abs(computed - paper) / abs(paper)``, None without a computed value."""
     return None if computed is None else abs(computed - paper) / abs(paper)
 
 
