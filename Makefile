@@ -33,7 +33,7 @@ else
   AUTO_TARGET := check-auto-dir
 endif
 
-.PHONY: all venv auto check-auto-dir gfortran test test-fast slider_crank four_bar modes experiment boundaries bench docs models check-generated clean distclean ref-venv check-venv
+.PHONY: all venv auto check-auto-dir gfortran test test-fast slider_crank four_bar studies follower modes experiment boundaries bench docs models check-generated clean distclean ref-venv check-venv
 
 all: test
 
@@ -131,10 +131,11 @@ test-fast: venv
 	$(PY) -m pytest -q -m "not auto and not slow"
 
 ## slider_crank: the paper's section 4.1 end to end into results/slider_crank/:
-## Fig. 4 (resonance curves, M = 2), Fig. 5 (R1-V boundaries) and Fig. 6 (the M = 9.2 rig).
+## Fig. 4 (resonance curves, M = 2), Fig. 5 (R1-V boundaries) and Fig. 6 (the M = 9.2 rig,
+## with the 1 in crank's cascade).  The studies beyond the paper are `make studies`.
 slider_crank: venv auto
 	$(PY) -m flexmech_auto slider-crank-study --out results/slider_crank
-	$(MAKE) --no-print-directory boundaries experiment modes EXPERIMENT_OUT=results/slider_crank/experiment
+	$(MAKE) --no-print-directory boundaries experiment EXPERIMENT_OUT=results/slider_crank/experiment
 
 ## modes: the slider-crank of Fig. 4 with 1-4 bending modes and exact kinematics (issue 12).
 modes: venv auto
@@ -150,10 +151,16 @@ boundaries: venv auto
 	$(PY) -m flexmech_auto boundaries slider_crank --set M=2 --set mu1=0.085 --R1 0.01:0.25 \
 	  --V-min 0.2 --V-max 1.4 --sweep 0.01 --out results/slider_crank/boundaries
 
-## four_bar: the paper's section 4.2 (Figs. 8, 9, 10) into results/four_bar/, then the
-## same four-bar with a flexible follower, S3 = 1, 3, 10 (results/four_bar/flexible_follower/).
+## four_bar: the paper's section 4.2 (Figs. 8, 9, 10) into results/four_bar/.
 four_bar: venv auto
 	$(PY) -m flexmech_auto four-bar-study --out results/four_bar
+
+## studies: beyond the paper: the slider-crank of Fig. 4 with 1-4 bending modes and exact
+## kinematics (results/slider_crank/modes/), and the four-bar of Fig. 8 with a flexible
+## follower, S3 = 1, 3, 10 (results/four_bar/flexible_follower/).
+studies: modes follower
+
+follower: venv auto
 	$(PY) -m flexmech_auto follower-study --out results/four_bar/flexible_follower
 
 ## bench: speed measured side by side in one run.
