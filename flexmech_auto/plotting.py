@@ -3,7 +3,6 @@ never parses files, never generates code.  Every function writes one image atomi
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import matplotlib
@@ -13,6 +12,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from .analysis.resonance import EVENT_MEANING, ResonanceCurve
+from .atomic import write_atomic
 
 EVENT_MARKERS = {"LP": ("v", "tab:red"), "PD": ("s", "tab:blue"), "TR": ("D", "tab:green"), "BP": ("x", "k")}
 
@@ -92,9 +92,8 @@ def save_figure(fig, path: Path, tight: bool = True) -> Path:
     trimmed to its artists when `tight`, else as laid out (`fixed_margins`)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.stem}.tmp{os.getpid()}{path.suffix}")
-    fig.savefig(tmp, dpi=150, bbox_inches="tight" if tight else None)
-    os.replace(tmp, path)
+    write_atomic(path, lambda tmp: fig.savefig(tmp, format=path.suffix.lstrip(".") or "png", dpi=150,
+                                               bbox_inches="tight" if tight else None))
     return path
 
 

@@ -226,3 +226,24 @@ MAX_LINES = 420
 def test_no_module_is_over_about_400_lines():
     long = {m: n for m, p in MODULES.items() if (n := len(p.read_text().splitlines())) > MAX_LINES}
     assert not long, ", ".join(f"{m}: {n} lines" for m, n in sorted(long.items()))
+
+
+# One implementation each (issue 18): the run step, the polyline distance, the atomic
+# writer, the constants writer, the progress line.  Each call or construct below appears
+# only in the modules listed with it (the runner's own file moves are its business).
+ONE_PLACE = {
+    "run_auto(": ("runner.run", "continuation.run"),               # the run step
+    "einsum(": ("analysis.geometry",),                              # the polyline distance
+    "os.replace(": ("atomic", "runner.run"),                        # the atomic writer
+    "render_constants(": ("continuation.constants", "generate"),    # the constants writer (generate: auto_models/)
+    "file=sys.stderr": ("progress", "cli", "cli.commands"),         # the progress line (and the CLI's own errors)
+}
+
+
+def test_each_concern_has_one_implementation():
+    problems = []
+    for needle, homes in ONE_PLACE.items():
+        for module, path in MODULES.items():
+            if needle in path.read_text() and module not in homes:
+                problems.append(f"{module} has {needle!r}, which belongs to {', '.join(homes)}")
+    assert not problems, "\n".join(problems)
