@@ -377,31 +377,39 @@ def simulate(model: str, *, V, turns: int = 300, transient: int = 100, direction
     """Time integration of the same generated equations over a sweep of crank speeds
     `V`, up and down (each speed from the last state of the one before): Poincare points
     once per crank turn after `transient` turns, and the largest Lyapunov exponent per
-    turn (`simulation.compute_simulation`).
+    turn (`simulation.compute_simulation`, which says where each direction starts).
 
     With `overlay`, the AUTO orbits to compare with come from the result directories
     `curves` (a `curve` or `cascade` out), or, without them, from a curve computed over
     the simulated speeds into ``out/curve``.  Returns a `simulation.Simulation`.
+
+    Raises
+    ------
+    ValueError
+        Before any AUTO run or integration (`simulation.sweep.check_simulation`), naming
+        the argument and its valid range: `V`, `turns`, `transient`, `directions`,
+        `workers`, `modes`, `kinematics`, `curves` (each must exist and hold results), a
+        parameter (unknown, out of its range, or V given as a value).
     """
     from .simulation import compute_simulation
+    from .simulation.sweep import check_simulation
 
-    model = model_name(model, modes, kinematics)
-    speeds = [float(v) for v in V]
-    if not speeds or min(speeds) <= 0:
-        raise ValueError(f"V takes crank speeds > 0, got {V!r}")
+    model = model_name(model, modes, kinematics)      # every check first, then AUTO and the integration
+    speeds, directions, curve_dirs, install = check_simulation(model, parameters, V, turns, transient, directions,
+                                                               workers, curves or [], overlay, auto_dir)
     where, tmp = _in(out, "simulate")
     say = sink(progress)
     try:
-        curve_dirs = [Path(d) for d in curves or []]
+        where.mkdir(parents=True, exist_ok=True)
         if overlay and not curve_dirs:
-            data = compute_curve(model, parameters, min(speeds), max(speeds), where / "curve",
-                                 install=_install(auto_dir), progress=say)
+            data = compute_curve(model, parameters, float(speeds[0]), float(speeds[-1]), where / "curve",
+                                 install=install, progress=say)
             curve_dirs = [where / "curve"]
             for u in data.unresolved:
                 say(f"warning: a {u.kind} between V = {u.V[0]:.6g} and {u.V[1]:.6g} was not located: {u.reason}")
         return compute_simulation(model, parameters, speeds, where, turns=turns, transient=transient,
-                                  directions=tuple(directions), workers=workers, curve_dirs=curve_dirs,
-                                  install=_install(auto_dir), progress=say)
+                                  directions=directions, workers=workers, curve_dirs=curve_dirs,
+                                  install=install, progress=say)
     finally:
         if tmp is not None:
             tmp.cleanup()

@@ -196,6 +196,11 @@ def cascade_command(args: argparse.Namespace) -> int:
     return 0
 
 
+# The most speeds `flexmech simulate --V a:b:step` takes: about 5 hours of CPU a direction
+# at the 0.18 s a speed of the README's diagram (bench/README-simulate.md).
+MAX_SPEEDS = 100_000
+
+
 def _parse_speeds(text: str) -> list[float]:
     """``a:b:step`` -> a, a + step, ... up to b (b included when on the grid); ``a,b,c`` -> those."""
     try:
@@ -208,17 +213,25 @@ def _parse_speeds(text: str) -> list[float]:
             return speeds
     except ValueError:
         raise ValueError(f"--V takes a:b:step (e.g. 0.30:0.40:0.0005) or speeds a,b,c > 0; got {text!r}") from None
-    if not (0 < a < b and step > 0):
+    if not (0 < a < b < float("inf") and step > 0):
         raise ValueError(f"--V a:b:step needs 0 < a < b and step > 0; got {text!r}")
     n = int((b - a) / step + 1e-9)
+    if n + 1 > MAX_SPEEDS:
+        raise ValueError(f"--V a:b:step gives {n + 1} speeds, more than {MAX_SPEEDS}: take a larger step; "
+                         f"got {text!r}")
     return [round(a + k * step, 12) for k in range(n + 1)]
 
 
 def simulate_command(args: argparse.Namespace) -> int:
+    """`fm.simulate` over the speeds of --V; every argument is checked there before AUTO
+    runs or anything is integrated."""
     from ..api import simulate
     from ..simulation import jumps
 
     values = parse_sets(args.set)
+    if "V" in values:       # fm.simulate's own V: the speeds
+        raise ValueError("V is the crank speed the simulation sweeps: give its values with --V a:b:step or "
+                         "--V a,b,c, not --set V=...")
     speeds = _parse_speeds(args.V)
     out = Path(args.out)
     directions = ("up", "down") if args.direction == "both" else (args.direction,)

@@ -82,25 +82,158 @@ def write_multipliers_csv(curve: ResonanceCurve, path: Path) -> None:
     Path(path).write_text("\n".join(lines) + "\n")
 
 
+class ResultFileError(ValueError):
+    """A file of a result directory that is missing or cannot be read as written: the
+    message is one line, ``<file>: <what is wrong>``; `path` is the file."""
+
+    def __init__(self, path: str | os.PathLike, what: str):
+        self.path = Path(path)
+        super().__init__(f"{self.path}: {what}")
+
+
+# The columns of curve.csv that load_curve reads (the counts are recomputed from
+# multipliers.csv) and those of multipliers.csv.
+CURVE_COLUMNS = ("V", "amplitude", "stable", "branch", "point", "piece")
+MULTIPLIER_COLUMNS = ("index", "k", "re", "im")
+
+
+def _text(path: Path, what: str) -> str:
+    try:
+        return path.read_text()
+    except FileNotFoundError:
+        raise ResultFileError(path, f"missing ({what})") from None
+    except IsADirectoryError:
+        raise ResultFileError(path, f"is a directory, not {what}") from None
+    except UnicodeDecodeError as err:
+        raise ResultFileError(path, f"not a text file ({err.reason} at byte {err.start})") from None
+    except OSError as err:
+        raise ResultFileError(path, f"cannot be read: {err.strerror or err}") from None
+
+
+def _rows(path: Path, columns: tuple, what: str) -> list[tuple[int, dict]]:
+    """The rows of a CSV file written by this module, each (line number, ``{column: text}``): every row
+    with as many fields as the header, the header holding `columns`."""
+    lines = _text(path, what).splitlines()
+    if not lines or not lines[0].strip():
+        raise ResultFileError(path, f"empty (no header line; {what})")
+    header = [h.strip() for h in lines[0].split(",")]
+    missing = [c for c in columns if c not in header]
+    if missing:
+        raise ResultFileError(path, f"the header has no column {', '.join(missing)} (got {','.join(header)})")
+    rows = []
+    for number, line in enumerate(lines[1:], start=2):
+        if not line.strip():
+            continue
+        fields = line.split(",")
+        if len(fields) != len(header):
+            raise ResultFileError(path, f"line {number} has {len(fields)} field{'s' * (len(fields) != 1)} where "
+                                        f"the header has "
+                                        f"{len(header)} (a truncated or damaged file?)")
+        rows.append((number, dict(zip(header, fields))))
+    return rows
+
+
+def _number(path: Path, number: int, row: dict, column: str, kind=float):
+    text = row[column].strip()
+    try:
+        value = float(text)
+    except ValueError:
+        raise ResultFileError(path, f"line {number}: {column} = {text!r} is not a number") from None
+    if not np.isfinite(value):
+        raise ResultFileError(path, f"line {number}: {column} = {text!r} is not finite")
+    if kind is int:
+        if value != int(value):
+            raise ResultFileError(path, f"line {number}: {column} = {text!r} is not an integer")
+        return int(value)
+    return value
+
+
+def _events_doc(out: Path) -> dict:
+    path = out / "events.json"
+    text = _text(path, "written last by a finished curve: the curve did not finish, or this is not a curve "
+                       "directory")
+    try:
+        doc = json.loads(text)
+    except ValueError as err:
+        where = f" (line {err.lineno}, column {err.colno}: {err.msg})" if isinstance(err, json.JSONDecodeError) else ""
+        raise ResultFileError(path, f"not valid JSON{where}") from None
+    if not isinstance(doc, dict):
+        raise ResultFileError(path, f"holds a {type(doc).__name__}, not a curve's record (an object)")
+    for key, kind in (("model", str), ("parameters", dict), ("events", list), ("raw", dict)):
+        if key not in doc:
+            raise ResultFileError(path, f"has no {key!r} entry (not a curve's events.json)")
+        if not isinstance(doc[key], kind):
+            raise ResultFileError(path, f"{key!r} is a {type(doc[key]).__name__}, not a {kind.__name__}")
+    return doc
+
+
+def _records(path: Path, doc: dict, key: str, of) -> list:
+    """``of.from_dict`` of every entry of `doc[key]` (a list), naming the file and the entry
+    that does not read."""
+    entries = doc.get(key, [])
+    if not isinstance(entries, list):
+        raise ResultFileError(path, f"{key!r} is a {type(entries).__name__}, not a list")
+    out = []
+    for k, entry in enumerate(entries):
+        try:
+            out.append(of.from_dict(entry))
+        except KeyError as err:
+            raise ResultFileError(path, f"{key}[{k}] has no {err.args[0]!r}") from None
+        except (TypeError, ValueError, AttributeError) as err:
+            raise ResultFileError(path, f"{key}[{k}] does not read as {of.__name__}: {err}") from None
+    return out
+
+
 def load_curve(out: str | os.PathLike) -> ResonanceCurve:
     """A finished curve back from its directory: points from curve.csv, multipliers from
     multipliers.csv, events, rejected labels and unresolved changes from events.json
-    (written last)."""
+    (written last).
+
+    Raises
+    ------
+    ResultFileError
+        (a ValueError) naming the file and what is wrong: a missing events.json, curve.csv
+        or multipliers.csv, a file that is not valid JSON or CSV, a row cut short, a
+        multiplier whose index is no row of curve.csv, an entry that does not read.
+    """
     out = Path(out)
-    doc = json.loads((out / "events.json").read_text())
-    raw = {k: (out / v).resolve() for k, v in doc["raw"].items()}
-    table = np.genfromtxt(out / "curve.csv", delimiter=",", names=True, ndmin=1)
-    n = len(table)
+    if not out.is_dir():
+        raise ResultFileError(out, "not a curve directory (it does not exist)" if not out.exists()
+                              else "not a curve directory (a file)")
+    doc = _events_doc(out)
+    events_path = out / "events.json"
+    raw = {}
+    for k, v in doc["raw"].items():
+        if not isinstance(v, str):
+            raise ResultFileError(events_path, f"raw[{k!r}] is a {type(v).__name__}, not a path")
+        raw[k] = (out / v).resolve()
+    curve_path = out / "curve.csv"
+    table = {c: [] for c in CURVE_COLUMNS}
+    for number, row in _rows(curve_path, CURVE_COLUMNS, "the curve's points, written before events.json"):
+        for c in CURVE_COLUMNS:
+            table[c].append(_number(curve_path, number, row, c, float if c in ("V", "amplitude") else int))
+    n = len(table["V"])
     mult = [[] for _ in range(n)]
-    m = np.genfromtxt(out / "multipliers.csv", delimiter=",", names=True, ndmin=1)
-    for i, re, im in zip(m["index"].astype(int).tolist(), m["re"].tolist(), m["im"].tolist()):
-        mult[i].append(complex(re, im))
-    curve = ResonanceCurve(doc["model"], doc["parameters"], table["V"].astype(float), table["amplitude"].astype(float),
-                           table["stable"].astype(bool), table["branch"].astype(int), table["point"].astype(int),
-                           [np.array(x, complex) for x in mult], [], raw, table["piece"].astype(int))
-    return curve.with_events([Event.from_dict(e) for e in doc["events"]],
-                             [RejectedLabel.from_dict(r) for r in doc.get("rejected", [])],
-                             [Unresolved.from_dict(u) for u in doc.get("unresolved", [])])
+    mult_path = out / "multipliers.csv"
+    for number, row in _rows(mult_path, MULTIPLIER_COLUMNS, "the Floquet multipliers, written with curve.csv"):
+        i = _number(mult_path, number, row, "index", int)
+        if not 0 <= i < n:
+            points = f"{n} points, indices 0..{n - 1}" if n else "no points"
+            raise ResultFileError(mult_path, f"line {number}: index {i} is no point of curve.csv ({points}): "
+                                             f"curve.csv is cut short, or the two files are of different runs")
+        mult[i].append(complex(_number(mult_path, number, row, "re"), _number(mult_path, number, row, "im")))
+    curve = ResonanceCurve(doc["model"], doc["parameters"], np.array(table["V"], float),
+                           np.array(table["amplitude"], float), np.array(table["stable"], bool),
+                           np.array(table["branch"], int), np.array(table["point"], int),
+                           [np.array(x, complex) for x in mult], [], raw, np.array(table["piece"], int))
+    events = _records(events_path, doc, "events", Event)
+    for k, e in enumerate(events):
+        if isinstance(e.index, bool) or not isinstance(e.index, int) or not 0 <= e.index < n:
+            raise ResultFileError(events_path, f"events[{k}] ({e.type} at V = {e.V}) has index {e.index!r}, "
+                                               f"no point of curve.csv ({n} points): the files do not belong together")
+    return curve.with_events(events,
+                             _records(events_path, doc, "rejected", RejectedLabel),
+                             _records(events_path, doc, "unresolved", Unresolved))
 
 
 def is_finished(out: Path, request: dict) -> bool:

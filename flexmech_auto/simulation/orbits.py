@@ -72,6 +72,49 @@ def _curve_dir(path: Path) -> ResonanceCurve | None:
         return None
 
 
+def check_sources(sources: Iterable) -> None:
+    """The one-line errors of the AUTO results a simulation is drawn over, before any work
+    starts: every path must exist and hold results, a curve directory (curve.csv,
+    events.json; read back by `load_curve`, whose error names the damaged file), a cascade
+    or any directory with AUTO's ``s.*`` files below it, or an s-file.  ResonanceCurve
+    objects pass as they are."""
+    for src in sources:
+        if isinstance(src, ResonanceCurve):
+            continue
+        try:
+            path = Path(src)
+        except TypeError:
+            raise ValueError(f"curves takes result directories (a flexmech curve or cascade out) or AUTO "
+                             f"s-files, got {src!r}") from None
+        if not path.exists():
+            raise ValueError(f"curve directory {path} does not exist (curves / --curve take a flexmech curve or "
+                             f"cascade directory, or an AUTO s-file)")
+        if path.is_file():
+            try:
+                if not read_fort8(path):
+                    raise ValueError("no solutions")
+            except (OSError, ValueError) as err:
+                raise ValueError(f"{path}: not an AUTO solution file (s.NAME) of periodic orbits: "
+                                 f"{str(err).splitlines()[0] if str(err) else type(err).__name__}") from None
+            continue
+        if (path / "curve.csv").exists():
+            load_curve(path)            # ResultFileError naming the file and what is wrong
+            continue
+        if (path / "events.json").exists():     # a cascade's: every branch's events
+            try:
+                doc = json.loads((path / "events.json").read_text())
+                [Event.from_dict(e) for e in doc.get("events", [])]
+            except json.JSONDecodeError as err:
+                raise ValueError(f"{path / 'events.json'}: not valid JSON (line {err.lineno}, column {err.colno}: "
+                                 f"{err.msg})") from None
+            except (OSError, ValueError, KeyError, TypeError, AttributeError) as err:
+                raise ValueError(f"{path / 'events.json'}: not a curve's or a cascade's events "
+                                 f"({type(err).__name__}: {err})") from None
+        if not any(p.is_file() for p in path.rglob("s.*")):
+            raise ValueError(f"{path} holds no results: no curve.csv and events.json of a flexmech curve, no AUTO "
+                             f"s-file (s.NAME) below it")
+
+
 def _solution_files(source) -> list[Path]:
     """The s-files behind `source`: a ResonanceCurve (its raw files), a curve directory
     (curve.csv, events.json), any other directory (every ``s.*`` below it: a cascade's
