@@ -2,8 +2,9 @@
 R1 = 0.01-0.25, V = 0.2-1.4), checked against the way it was made before: a curve every
 0.01 in R1 (25 curves) and a locus from every event no earlier locus explains.
 
-* The loci agree: every point of either set within LOCI_TOL = 2e-3 of a locus of the
-  same type of the other, distances in the (R1, V) plane (both non-dimensional), over
+* The loci agree: every point of either set within LOCI_TOL = 5e-4 (the README's "its
+  loci lie within 5e-4 of those of the former 25-curve sweep") of a locus of the same
+  type of the other, distances in the (R1, V) plane (both non-dimensional), over
   the inner crank lengths (each set stops at the range's ends to AUTO's tolerance).
 * The zones agree: at each crank length of the sweep, the V-intervals where the sweep's
   own curve is unstable (`unstable_zones`) and the bands that the seed map follows along
@@ -24,7 +25,11 @@ VALUES = {"M": 2.0, "mu1": 0.085, "F": 0.0}
 R1_RANGE = (0.01, 0.25)
 V_RANGE = (0.2, 1.4)
 GRID = [round(0.01 * k, 10) for k in range(1, 26)]
-LOCI_TOL = 2e-3
+# README.md ("Speed"): "its loci lie within 5e-4 of those of the former 25-curve sweep"
+# (tests/test_docs_claims.py checks that it quotes this number).  Measured 2026-12-21:
+# the sweep's loci within 2.25e-4 of the seed map's, the seed map's within 4.57e-4 of
+# the sweep's.
+LOCI_TOL = 5e-4
 ZONE_TOL = 5e-3
 
 
@@ -66,8 +71,8 @@ def test_slider_crank_seed_map_is_four_curves_and_what_its_loci_ask_for(maps):
 def test_slider_crank_loci_from_four_seed_curves_match_the_loci_of_the_full_sweep(maps):
     sweep, seeds = maps
     assert sorted(l.type for l in seeds.loci).count("LP") >= 3 and any(l.type == "PD" for l in seeds.loci)
-    assert _worst(sweep.loci, seeds.loci) < LOCI_TOL
-    assert _worst(seeds.loci, sweep.loci) < LOCI_TOL
+    worst = _worst(sweep.loci, seeds.loci), _worst(seeds.loci, sweep.loci)
+    assert max(worst) <= LOCI_TOL, f"sweep -> seeds {worst[0]:.3g}, seeds -> sweep {worst[1]:.3g}"
 
 
 def _covers(V: np.ndarray, intervals) -> np.ndarray:

@@ -1,6 +1,7 @@
 """The four-bar with a flexible follower (issue 12, part 3): the study of
 `flexmech_auto.studies.flexible_follower`, on the Fig. 8 four-bar at R1 = 0.04."""
 import math
+import re
 
 import pytest
 
@@ -43,19 +44,52 @@ def test_four_bar_flexible_follower_keeps_the_rigid_primary_resonance_folds_move
         assert -0.03 < c.dV < 0, c
 
 
+def _resonance_speeds(r, max_order=12):
+    """The follower's linear resonance speeds, written out from the formulas of the
+    module docstring of `studies.flexible_follower` (not by its `follower_resonances`):
+    (V, family, n) for V = r / n, 2 r / n, (1 + r) / n, |r - 1| / n, n = 1..max_order."""
+    out = []
+    for n in range(1, max_order + 1):
+        out += [(r / n, "follower primary", n), (2 * r / n, "follower parametric", n),
+                ((1 + r) / n, "coupler + follower combination", n), (abs(r - 1) / n, "follower - coupler combination", n)]
+    return out
+
+
+_LABEL = re.compile(r"^(?P<family>.+), n = (?P<n>\d+) \(V = (?P<V>[0-9.]+)\), V - V_res = (?P<dV>[+-][0-9.]+)$")
+
+
 @pytest.mark.auto
 def test_four_bar_flexible_follower_adds_flips_near_the_follower_parametric_resonances(study):
     # The rigid four-bar at R1 = 0.04 has no flip below V = 0.8; with S3 = 3 the follower's
-    # parametric resonance V = 2 r / n (r = 2.09) brings flips near n = 6 (V = 0.697) and
-    # n = 9 (V = 0.465), each within 0.04 of its resonance speed (measured 0.003-0.036).
+    # parametric resonance V = 2 r / n (r = 2.09) brings flips near n = 9 (V = 0.4647) and
+    # n = 6 (V = 0.6971).  Measured 2026-12-21: 6 added flips below V = 0.8, at 0.4787 and
+    # 0.4809 (n = 9: +0.0140, +0.0162), 0.6613, 0.7000, 0.7065 (n = 6: -0.0358, +0.0029,
+    # +0.0094) and 0.6565 (nearest the combination (1 + r) / 5 = 0.6182: +0.0382).
+    # Any speed of 0.2-0.8 lies within 0.04 of some resonance (they are at most 0.079
+    # apart there), so the distance alone says nothing.  Demanded instead: each flip's label
+    # is the resonance nearest it by the formulas (family, n, V_res and V - V_res as
+    # printed, to their 4 decimals), and there are flips labelled with the parametric
+    # n = 9 and n = 6, within 0.02 and 0.01 of them.  (A flip so labelled lies in 0.4532-
+    # 0.4900, or 0.6577-0.7350, halfway to the neighbouring resonances: a flip near another
+    # resonance fails.)
     added = [c for c in study.changes if c.kind == "added" and c.type == "PD" and c.V_flexible < 0.8]
     assert len(added) >= 2, study.changes
     r = follower_frequency(3.0, 2.0, 0.7)
+    assert r == pytest.approx(2.0912, abs=1e-4)
+    speeds = _resonance_speeds(r)
+    labelled = {}
     for c in added:
-        nearest = min(abs(c.V_flexible - V) for V, _ in follower_resonances(r))
-        assert nearest < 0.04, c
-        assert "V - V_res" in c.resonance
-    assert any(abs(c.V_flexible - 2 * r / 6) < 0.02 for c in added), added
+        m = _LABEL.match(c.resonance)
+        assert m, c.resonance
+        V_res, family, n = min(speeds, key=lambda s: abs(s[0] - c.V_flexible))
+        # two families can share a speed (2 r / 6 = r / 3): the label names one of them
+        tied = {(f, k) for V, f, k in speeds if abs(V - V_res) < 1e-12}
+        assert (m["family"], int(m["n"])) in tied, (c.V_flexible, c.resonance, tied)
+        assert m["V"] == f"{V_res:.4f}" and m["dV"] == f"{c.V_flexible - V_res:+.4f}", (c.V_flexible, c.resonance)
+        labelled.setdefault((m["family"], int(m["n"])), []).append(c.V_flexible - V_res)
+    for n, within in ((9, 0.02), (6, 0.01)):
+        near = labelled.get(("follower parametric", n), [])
+        assert near and min(abs(d) for d in near) < within, (n, labelled)
 
 
 @pytest.mark.auto

@@ -34,7 +34,8 @@ shooting, time integration; the tests below check the cheap parts again):
   gives AUTO's multipliers to 1e-3 of scipy's; NTST = 2 r / V (160 at V = 0.47) does not
   (arguments off by 1-2 rad).
 * S3 = 1e4: the curve runs (17 s at NTST 40) to the amplitude stop, no overflow or NaN
-  (no FLOWKM warning, every multiplier finite); the folds are four_bar's to 1e-5.  Its
+  (no FLOWKM warning, every multiplier finite); the folds are four_bar's to 1e-5 in V and
+  2e-5 in amplitude.  Its
   8 TRs, 2 PDs and 1 BP are the follower pair, at |mu| = 0.9993-1.0000 in AUTO: scipy
   refutes all 11 on AUTO's orbits (closure <= 1e-4; largest |mu| 0.992, the coupler's;
   0.971 at the BP, V = 1.323), and its follower pair (0.94) passes the coupler's with no
@@ -69,7 +70,14 @@ V_MIN, V_MAX = 0.1, 1.35                            # Fig. 8's speeds (examples/
 # Below this the S3 = 1e3 model has no feature of its own (its first, a Neimark-Sacker
 # interval at V = 0.4819, is at amplitude 0.4549 with NTST 320, 640 and 1280).
 AMP_MAX_RIGID = 0.45
-TOL = 1e-3                                           # the issue's "within 1e-3"
+# The claims of docs/api/models.rst ("A stiff follower") and of this docstring, each the
+# tolerance of the test that backs it (tests/test_docs_claims.py checks that the page
+# quotes these numbers).  Measured 2026-12-21 with NTST 40 (the default mesh), both ways
+# matched:
+FOLD_TOL_1E3 = 6e-5          # S3 = 1e3, its three folds: 5.64e-5 in V, 5.35e-5 in amplitude
+CURVE_TOL_1E3 = 2e-4         # S3 = 1e3, each curve's points to the other's polyline: 1.79e-4
+FOLD_TOL_1E4_V = 1e-5        # S3 = 1e4, its three folds: 5.6e-6 in V
+FOLD_TOL_1E4_AMP = 2e-5      #   and 1.45e-5 in amplitude
 N_INDEP = 2                                          # gamma1, eta1
 
 
@@ -178,27 +186,26 @@ def _matched(events, others):
 # (a) S3 = 1e3 reproduces four_bar, below amplitude 0.45
 # ---------------------------------------------------------------------------------------
 
-def test_four_bar_with_S3_1e3_follower_has_the_rigid_four_bars_events_within_1e3(curves):
+def test_four_bar_with_S3_1e3_follower_has_the_rigid_four_bars_folds_within_6e_5(curves):
     rigid, flex = curves["rigid"], curves["S3=1e3"]
     assert Counter(e.type for e in flex.events) == Counter(e.type for e in rigid.events) == Counter(LP=3)
     assert not flex.unresolved, flex.unresolved
-    # matched both ways: every event has its counterpart, none is left over
+    # matched both ways: every event has its counterpart, none is left over; each within
+    # FOLD_TOL_1E3 in V and in amplitude (measured 5.64e-5 and 5.35e-5, the fold at 0.8196)
     for e, o in _matched(rigid.events, flex.events) + _matched(flex.events, rigid.events):
-        assert abs(e.V - o.V) <= TOL and abs(e.amplitude - o.amplitude) <= TOL, (e, o)
-    # measured: 5.7e-5 in V, 5e-5 in amplitude
-    assert max(abs(e.V - o.V) for e, o in _matched(rigid.events, flex.events)) < 1e-4
+        assert abs(e.V - o.V) <= FOLD_TOL_1E3 and abs(e.amplitude - o.amplitude) <= FOLD_TOL_1E3, (e, o)
 
 
-def test_four_bar_with_S3_1e3_follower_has_the_rigid_four_bars_curve_within_1e3(curves):
+def test_four_bar_with_S3_1e3_follower_has_the_rigid_four_bars_curve_within_2e_4(curves):
     rigid, flex = curves["rigid"], curves["S3=1e3"]
     # the same extent: V_min to V_max, up to the amplitude stop (no sweep stopped short)
     for c in (rigid, flex):
         assert c.V.min() <= V_MIN + 1e-9 and c.V.max() >= V_MAX - 1e-6
         assert c.amplitude.max() >= AMP_MAX_RIGID * (1 - 1e-6)
-    # each curve's points within 1e-3 of the other's polyline (measured 1.8e-4: chords of
-    # the rigid curve's steps at its bends)
-    assert _polyline_distance(np.c_[flex.V, flex.amplitude], rigid) <= TOL
-    assert _polyline_distance(np.c_[rigid.V, rigid.amplitude], flex) <= TOL
+    # each curve's points within CURVE_TOL_1E3 of the other's polyline (measured 1.79e-4
+    # both ways: chords of the rigid curve's steps at its bends)
+    assert _polyline_distance(np.c_[flex.V, flex.amplitude], rigid) <= CURVE_TOL_1E3
+    assert _polyline_distance(np.c_[rigid.V, rigid.amplitude], flex) <= CURVE_TOL_1E3
 
 
 # ---------------------------------------------------------------------------------------
@@ -217,10 +224,12 @@ def test_four_bar_with_S3_1e4_follower_runs_fig8_with_finite_multipliers_and_the
     for key, path in flex.raw.items():
         if key.startswith("d."):
             assert "FLOWKM" not in path.read_text(), f"{path}: FLOWKM warning"
-    # the three folds are four_bar's (measured 6e-6 in V, 1.5e-5 in amplitude)
+    # the three folds are four_bar's, matched both ways, within FOLD_TOL_1E4_V in V and
+    # FOLD_TOL_1E4_AMP in amplitude (measured 5.6e-6 and 1.45e-5)
     assert len(flex.events_of("LP")) == 3
-    for e, o in _matched(rigid.events_of("LP"), flex.events_of("LP")):
-        assert abs(e.V - o.V) <= 1e-4 and abs(e.amplitude - o.amplitude) <= 1e-4, (e, o)
+    rigid_folds, flex_folds = rigid.events_of("LP"), flex.events_of("LP")
+    for e, o in _matched(rigid_folds, flex_folds) + _matched(flex_folds, rigid_folds):
+        assert abs(e.V - o.V) <= FOLD_TOL_1E4_V and abs(e.amplitude - o.amplitude) <= FOLD_TOL_1E4_AMP, (e, o)
 
 
 def _pade44(z):
@@ -266,13 +275,19 @@ def test_four_bar_2flex_follower_multipliers_of_auto_are_its_collocations_and_sc
         assert all(abs(abs(z) - predicted) < 5e-4 for z in follower), (V, auto, predicted)
 
 
+class ShootingFailed(RuntimeError):
+    """Newton shooting did not close the orbit: no verdict on the event (not the expected
+    failure of the xfail below, which is scipy refuting an event)."""
+
+
 def _confirmed(func, event, curve, margin=5e-3):
     """Whether scipy finds, on the exact orbit next to the event's AUTO orbit, the
     multiplier the event claims: |mu| = 1 (TR), +1 (BP, LP) or -1 (PD), within `margin`."""
     sol = solution_by_label(read_fort8(curve.raw[f"s.{event.source}"]), event.label)
     par, y0, u0 = _orbit(sol)
     _, M, residual = _shoot(func, par, y0, u0, tol=1e-7, rtol=1e-9)
-    assert residual < 1e-7
+    if not residual < 1e-7:
+        raise ShootingFailed(f"{event.type} at V = {event.V:.6g}: closure {residual:.3g} after Newton")
     mu = np.linalg.eigvals(M)
     if event.type == "TR":
         return bool(np.min(np.abs(np.abs(mu[np.abs(mu.imag) > 1e-6]) - 1), initial=np.inf) < margin)
@@ -280,7 +295,9 @@ def _confirmed(func, event, curve, margin=5e-3):
     return bool(np.min(np.abs(mu - target)) < margin)
 
 
-@pytest.mark.xfail(strict=True, reason=(
+# raises=AssertionError: only scipy refuting an event is the expected failure; a crash
+# (shooting that does not close, a missing file, a LinAlgError) fails the run.
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
     "NTST 40 puts 121/V = 89-1200 follower oscillations on 160 collocation points: AUTO's follower pair "
     "sits at |mu| >= 0.999 (scipy: 0.94-0.97) and its 8 TRs, 2 PDs and 1 BP are that pair; the pipeline "
     "neither resolves the mode (NTST >= 4 r / V) nor moves such events to `rejected` yet"))

@@ -21,6 +21,12 @@ from flexmech_auto.studies.modes import run_modes_study
 
 R1_CASES = (0.04, 0.2)
 MODES = (1, 3, 4)
+# The convergence claims (below), each the tolerance that backs it: the largest relative
+# change of V against 4 modes, over the events the 1-, 3- and 4-mode curves share, with 1
+# and with 3 modes.  Measured 2026-12-21:
+#   R1 = 0.04 (3 events): 1 mode 1.452e-4 (the PD at 1.0715), 3 modes 3.35e-7 (the same PD);
+#   R1 = 0.2  (7 events): 1 mode 3.912e-4 (the LP at 0.3642), 3 modes 1.354e-6 (the PD at 0.5784).
+CONVERGENCE_TOL = {0.04: {1: 1.5e-4, 3: 4e-7}, 0.2: {1: 4e-4, 3: 1.4e-6}}
 
 
 @pytest.fixture(scope="module")
@@ -43,12 +49,11 @@ def _shared(groups):
 @pytest.mark.slow
 @pytest.mark.parametrize("R1", R1_CASES)
 def test_slider_crank_events_with_3_and_4_modes_agree_closer_than_1_mode_with_4(study, R1):
-    # Measured (relative changes of V against 4 modes, over the events all three share):
-    #   R1 = 0.04 (3 events): 1 mode at most 1.45e-4 (the PD at 1.0715), 3 modes 3.4e-7;
-    #   R1 = 0.2  (7 events): 1 mode at most 3.9e-4 (the LP at 0.3642), 3 modes 1.4e-6.
-    # Demanded: every event closer with 3 modes than with 1, the largest 3-mode change at
-    # least ten times below the largest 1-mode one, and one mode within 0.1 % (ENOUGH_TOL)
-    # on these events.
+    # The relative changes of V against 4 modes, over the events all three share, are at
+    # most CONVERGENCE_TOL[R1]: R1 = 0.04 (3 events): 1 mode 1.5e-4, 3 modes 4e-7; R1 = 0.2
+    # (7 events): 1 mode 4e-4, 3 modes 1.4e-6 (measured: see CONVERGENCE_TOL).  Demanded
+    # too: every event closer with 3 modes than with 1, and the largest 3-mode change at
+    # least ten times below the largest 1-mode one.
     shared = _shared(study.groups[R1])
     assert len(shared) >= 3, [(g.type, g.representative.V) for g in study.groups[R1]]
     for g in shared:
@@ -56,7 +61,8 @@ def test_slider_crank_events_with_3_and_4_modes_agree_closer_than_1_mode_with_4(
     worst1 = max(abs(g.change(1)) for g in shared)
     worst3 = max(abs(g.change(3)) for g in shared)
     assert worst3 <= worst1 / 10, (worst1, worst3)
-    assert worst1 <= 1e-3, worst1
+    assert worst1 <= CONVERGENCE_TOL[R1][1], worst1
+    assert worst3 <= CONVERGENCE_TOL[R1][3], worst3
 
 
 @pytest.mark.auto
