@@ -216,6 +216,17 @@ def test_slider_crank_down_sweep_has_bounded_motion_at_its_first_speed_on_the_up
     assert np.max(np.abs(up - down)) < 1e-9, np.max(np.abs(up - down))
     doc = json.loads((out / "simulation.json").read_text())
     assert doc["failed"] == {"up": [], "down": []}
+    assert doc["start"]["up"] == "rest at V = 0.3675" and doc["start"]["down"].startswith("a run-up's state at V = 0.37")
+
+
+@pytest.mark.auto
+def test_slider_crank_down_sweep_alone_starts_from_the_run_up_too(auto_install):
+    sim = fm.simulate("slider_crank", V=[0.3675, 0.37], directions="down", overlay=False, M=9.2, R1=0.087,
+                      auto_dir=auto_install.root)
+    down = sim.sweep("down")
+    assert list(sim.sweeps) == ["down"] and down.V.tolist() == [0.37, 0.3675]
+    assert down.status.tolist() == [0, 0] and down.period.tolist() == [1, 1]
+    assert "run-up" in sim.starts["down"]
 
 
 # ---- fm.load_curve: one line naming the file -----------------------------------------

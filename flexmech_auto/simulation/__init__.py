@@ -2,7 +2,9 @@
 
 The same generated equations AUTO continues, integrated over many crank turns at each
 crank speed of a sweep, up and down, each speed starting from the last state of the
-previous one (so the jumps show their hysteresis):
+previous one (so the jumps show their hysteresis); the up sweep starts from rest at the
+lowest speed, the down sweep where a run-up from there arrives at the highest (rest is
+no state of the motion there: ``simulation.sweep``):
 
 * the drive is put on its circle (oscillator state (sin u, cos u), u the crank angle);
   the independent coordinates and their speeds y (``layout.state`` without the

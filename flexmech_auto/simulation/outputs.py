@@ -49,7 +49,7 @@ def write_simulation_outputs(sim: Simulation, out: Path) -> None:
         "lyapunov_unit": "per crank turn (divide by 2 pi for per unit crank angle)",
         "poincare_section": "u = 0 mod 2 pi (crank angle; oscillator (sin u, cos u) = (0, 1))",
         "integrator": "DOP853 in C on the compiled FUNC (csrc/fm_integrate.c)",
-        "seconds": sim.seconds, "cost": sim.stats,
+        "start": sim.starts, "seconds": sim.seconds, "cost": sim.stats,
         "jumps": {d: jumps(sw) for d, sw in sim.sweeps.items()},
         "failed": {d: [float(V) for V, s in zip(sw.V, sw.status) if s != 0] for d, sw in sim.sweeps.items()},
         "auto_events": [{"type": e.type, "V": e.V} for e in sim.events],

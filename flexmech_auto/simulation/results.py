@@ -31,7 +31,7 @@ class Sweep:
         (chaotic, quasi-periodic, or not settled).
     status : ndarray of int, shape (S,)
         fm_integrate.c's status (0: ok; `STATUS_NAMES`).  After a failure the next speed
-        starts from rest.
+        starts from rest (up) or from the run-up's state there (down; `sweep.run_up`).
     """
 
     direction: str
@@ -85,7 +85,8 @@ class Simulation:
 
     `state` names the n components of every point (``layout.state`` without the
     oscillator); `lyapunov` values are per crank turn.  `events` are the AUTO events
-    (LP, PD, ...) of the curves given for the overlay."""
+    (LP, PD, ...) of the curves given for the overlay; `starts` says where each direction
+    started."""
 
     model: str
     parameters: dict
@@ -99,6 +100,7 @@ class Simulation:
     events: list = field(default_factory=list)
     seconds: float = 0.0
     stats: dict = field(default_factory=dict)
+    starts: dict = field(default_factory=dict)     # direction -> where it started, in words
 
     def sweep(self, direction: str) -> Sweep:
         return self.sweeps[direction]

@@ -1,15 +1,17 @@
 """The simulated speed sweep: `compute_simulation` (a catalog model over crank speeds, up
 and/or down, each direction in its own thread) and the sweep of one direction, each speed
-starting from the last state of the previous one; `check_request` and `check_parameters`,
-the one-line errors of a request before any work starts.
+starting from the last state of the previous one; `run_up`, where the down sweep starts;
+`check_simulation` (`check_request`, `check_parameters`, `orbits.check_sources`), the
+one-line errors of a request before any work starts.
 
 Where each direction starts.  The up sweep starts from rest (y = 0: the rod straight and
 still at crank angle 0, an assembled configuration) at the lowest speed.  The down sweep
 cannot start from rest at the highest speed: rest is a configuration of the mechanism but
 not a state of its motion there, and from it the transient may run away (the slider-crank
-of M = 9.2, R1 = 0.087 from rest at V = 0.37: the deflection grows over 17 turns until
-|gamma| = 0.61, where the foreshortened rod no longer reaches and the loop cannot close,
-while the up sweep, arriving from V = 0.3675, stays on the stable period-1 orbit there).
+of M = 9.2, R1 = 0.087 from rest at V = 0.37: after 17 turns the deflection reaches
+|gamma| = 0.61, where the foreshortened rod, 1 - pi^2 gamma^2 / 4 = 0.08 long, no longer
+reaches the slider's line, R1 |sin u| = 0.078 away, and the loop cannot close; the up
+sweep, arriving from V = 0.3675, stays on the stable period-1 orbit there).
 So the down sweep starts where a run-up from the up sweep's start arrives: from rest at
 the lowest speed through the speeds ascending, `transient` turns at each (`run_up`); and
 after a speed with no bounded motion it starts again from the run-up's state at the next
@@ -77,8 +79,12 @@ def check_request(V_values, turns, transient, directions, workers) -> tuple[np.n
         speeds = np.asarray(V_values, float).reshape(-1)
     except (TypeError, ValueError):
         raise ValueError(f"V takes crank speeds > 0 (a sequence of numbers), got {V_values!r}") from None
-    if speeds.size == 0 or not np.all(np.isfinite(speeds)) or not np.all(speeds > 0):
-        raise ValueError(f"V takes crank speeds > 0 (finite, at least one), got {V_values!r}")
+    if speeds.size == 0:
+        raise ValueError(f"V takes crank speeds > 0 (finite, at least one), got none: {V_values!r}")
+    bad = speeds[~(np.isfinite(speeds) & (speeds > 0))]
+    if bad.size:
+        raise ValueError(f"V takes crank speeds > 0 (finite, at least one), got {bad[:5].tolist()}"
+                         + (f" and {bad.size - 5} more" if bad.size > 5 else "") + f" among {speeds.size} speeds")
     return np.unique(speeds), chosen
 
 
@@ -279,12 +285,17 @@ def compute_simulation(
     else:
         sweeps = {d: run(d) for d in directions}
     seconds = time.perf_counter() - wall
+    lo, hi, each = f"{speeds[0]:.6g}", f"{speeds[-1]:.6g}", transient or turns
+    starts = {"up": f"{'rest' if y0 is None else 'y0'} at V = {lo}",
+              "down": f"y0 at V = {hi}" if y0 is not None else f"a run-up's state at V = {hi} (from rest at V = {lo}, "
+                      f"{each} turns a speed; after a failure, its state at the next speed)"}
     orbits = auto_orbits(sources, layout, params, cont) if sources else []
     events = events_of(sources) if sources else []
     total = sum(stats.values())
     result = Simulation(name, {k: v for k, v in params.items() if k != cont}, tuple(layout.state[:n]), turns,
                         transient, rtol, atol, sweeps, orbits, events, seconds,
-                        {"func_calls": int(total[0]), "steps": int(total[1]), "rejected_steps": int(total[2])})
+                        {"func_calls": int(total[0]), "steps": int(total[1]), "rejected_steps": int(total[2])},
+                        {d: starts[d] for d in directions})
     say(f"[{name}] {len(speeds)} speeds x {turns} turns x {len(directions)} direction(s) in {seconds:.2f} s "
         f"({total[0]} FUNC calls); {len(orbits)} AUTO orbits to compare with")
     if out is not None:
