@@ -16,7 +16,9 @@ fails here.
   docs print (the README's map loci, docs/api/models.rst's stiff follower).
 
 The AUTO part: the reproducer (7 AUTO runs), four Fig. 4 curves and the careful run
-(about 5 s on a quiet machine); about 15 s on 2 cores.
+(5.3 s of AUTO on a quiet machine, bench/README.md).  Measured 2026-12-21 for the whole
+file: 24 CPU-seconds, AUTO's included; 57 s of wall time with the load average at 8-10 on
+2 cores.
 """
 import ast
 import contextlib
