@@ -9,9 +9,9 @@ still at crank angle 0, an assembled configuration) at the lowest speed.  The do
 cannot start from rest at the highest speed: rest is a configuration of the mechanism but
 not a state of its motion there, and from it the transient may run away (the slider-crank
 of M = 9.2, R1 = 0.087 from rest at V = 0.37: after 17 turns the deflection reaches
-|gamma| = 0.61, where the foreshortened rod, 1 - pi^2 gamma^2 / 4 = 0.08 long, no longer
-reaches the slider's line, R1 |sin u| = 0.078 away, and the loop cannot close; the up
-sweep, arriving from V = 0.3675, stays on the stable period-1 orbit there).
+``|gamma| = 0.61``, where the foreshortened rod, ``1 - pi^2 gamma^2 / 4 = 0.08`` long, no
+longer reaches the slider's line, ``R1 |sin u| = 0.078`` away, and the loop cannot close;
+the up sweep, arriving from V = 0.3675, stays on the stable period-1 orbit there).
 So the down sweep starts where a run-up from the up sweep's start arrives: from rest at
 the lowest speed through the speeds ascending, `transient` turns at each (`run_up`); and
 after a speed with no bounded motion it starts again from the run-up's state at the next
