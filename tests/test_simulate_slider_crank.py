@@ -110,9 +110,9 @@ def _at(sweep: Sweep, V: float) -> int:
 def compared(c, orbits):
     """(orbit, direction, sweep, index) of every AUTO orbit and sweep whose state there
     continues the previous speed's.  After a failure (no bounded motion: B above the fold
-    at V = 0.381, where the down sweep starts) a sweep starts again from rest, and rest
-    may lie outside a stable orbit's basin: B's down sweep from rest at V = 0.3757 runs
-    away although AUTO's orbit there is stable.  Those speeds are not compared."""
+    at V = 0.381, where the down sweep starts) a sweep starts again from the run-up's
+    state at the next speed (or from rest where the run-up had none), which need not
+    continue the previous speed's orbit.  Those speeds are not compared."""
     out = []
     for o in orbits:
         for d, sw in c["sim"].sweeps.items():
