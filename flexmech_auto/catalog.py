@@ -183,15 +183,16 @@ def user_catalog_entry(name: str) -> CatalogEntry:
 
 def model_name(name: str, n_modes: int | None, kinematics: str | None = None) -> str:
     """The model of `name` with `n_modes` bending modes and `kinematics` (None: as named)."""
-    if is_user_model(name):
-        return user_model_name(name, n_modes, kinematics)
-    if n_modes is None and kinematics is None:
-        return name
+    # the options are checked first, for a user's model as for the catalog's
     if n_modes is not None and (isinstance(n_modes, bool) or not isinstance(n_modes, int)
                                 or not 1 <= n_modes <= MAX_MODES):
         raise ValueError(f"the number of modes must be an integer between 1 and {MAX_MODES}, got {n_modes!r}")
     if kinematics is not None and kinematics not in KINEMATICS:
         raise ValueError(f"kinematics must be one of {', '.join(KINEMATICS)}, got {kinematics!r}")
+    if is_user_model(name):
+        return user_model_name(name, n_modes, kinematics)
+    if n_modes is None and kinematics is None:
+        return name
     match = _DERIVED.match(name)
     if match and match["base"] in CATALOG:
         base = match["base"]

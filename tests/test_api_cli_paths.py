@@ -231,9 +231,6 @@ def test_api_refuses_a_bad_modes_or_kinematics_value_before_any_work(call, words
 
 
 @pytest.mark.auto
-@pytest.mark.xfail(strict=True, raises=pytest.fail.Exception,
-                   reason="bug: catalog.model_name -> user.user_model_name drops a kinematics other than 'exact' "
-                          "without a word, so a user model runs with its own (simplified) kinematics")
 def test_api_refuses_an_unknown_kinematics_for_a_user_model_before_any_work(auto_install, tmp_path):
     # the catalog models refuse it (above); the argparse choices keep it off the command line
     with pytest.raises(ValueError, match="kinematics"):

@@ -89,10 +89,9 @@ def mine(tmp_path):
 
 
 # The one line a C++ runtime writes when the process aborts (SIGABRT) at its exit: seen on
-# about 1 in 30 of these error exits on a loaded machine (the plotting warm-up thread,
-# flexmech_auto.cli.commands.plotting_ahead, started before the error and never joined,
-# is still drawing when the interpreter exits).  A known bug, reported; where it
-# happens the test says so (xfail) instead of passing or failing on it.
+# about 1 in 30 of these error exits on a loaded machine while the plotting warm-up thread
+# (flexmech_auto.cli.commands.plotting_ahead) was left running; `cli.main` now joins it
+# on every way out, and an abort fails the test.
 ABORT = "terminate called without an active exception"
 
 
@@ -110,10 +109,9 @@ class Refused:
         assert self.aborted or len(lines) == 1, err
 
     def exits_2_before_auto(self):
-        """No AUTO run started, and the exit status is 2 (last: the known abort xfails here)."""
+        """No AUTO run started, no abort at exit, and the exit status is 2."""
         assert not (self.out / "raw").exists()
-        if self.aborted:
-            pytest.xfail(f"known bug: the error exit aborted (SIGABRT, '{ABORT}')")
+        assert not self.aborted, f"the error exit aborted (SIGABRT, '{ABORT}')"
         assert self.proc.returncode == 2, (self.proc.returncode, self.proc.stderr)
 
 
@@ -187,16 +185,7 @@ def test_user_model_whose_pivot_is_out_of_reach_is_refused_by_the_geometry_check
     r.exits_2_before_auto()
 
 
-@pytest.mark.parametrize("modes", [
-    pytest.param("0", marks=pytest.mark.xfail(
-        strict=True, raises=AssertionError,
-        reason="bug: user.user_model_name turns --modes 0 into the name option @0mode, and the error is "
-               "'unknown option @0mode (@Nmode, @exact)', an option the user never wrote")),
-    pytest.param("-1", marks=pytest.mark.xfail(
-        strict=True, raises=AssertionError,
-        reason="bug: user.user_model_name turns --modes -1 into @-1mode, and the error blames the model's "
-               "name: 'a mechanism of your own is named path/to/file.py:function'")),
-])
+@pytest.mark.parametrize("modes", ["0", "-1"])
 def test_user_model_with_a_bad_modes_value_is_refused_naming_the_option_before_auto(mine, tmp_path, modes):
     # a catalog model says "the number of modes must be an integer between 1 and 6, got 0"
     r = _curve("mine.py:build", "--modes", modes, cwd=tmp_path)

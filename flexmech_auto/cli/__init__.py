@@ -7,6 +7,7 @@ import gc
 import sys
 
 from ..runner import AutoError
+from .commands import finish_plotting
 from .parser import build_parser
 
 __all__ = ["build_parser", "command", "main"]
@@ -36,3 +37,5 @@ def main(argv: list[str] | None = None) -> int:
         where = f" {err.filename}" if err.filename else ""
         print(f"flexmech: error: cannot write{where}: {err.strerror or err}", file=sys.stderr)
         return 2
+    finally:
+        finish_plotting()

@@ -72,7 +72,21 @@ def plotting_ahead() -> threading.Thread:
             pass
     thread = threading.Thread(target=warm, name="flexmech-plotting", daemon=True)
     thread.start()
+    _WARMING.append(thread)
     return thread
+
+
+# The warm-up threads started and not yet joined: `finish_plotting` joins them, so that no
+# command returns (on an error too) while one is still importing matplotlib.  A daemon
+# thread left inside that import at interpreter exit can abort the process (SIGABRT,
+# "terminate called without an active exception": 5 of 130 error exits under load).
+_WARMING: list[threading.Thread] = []
+
+
+def finish_plotting() -> None:
+    """Join every warm-up thread this process started (called by `cli.main` on its way out)."""
+    while _WARMING:
+        _WARMING.pop().join()
 
 
 def curve_command(args: argparse.Namespace) -> int:
