@@ -120,15 +120,20 @@ $(REF_VENV)/.ready: $(VENV)/.installed | check-venv gfortran
 	@$(REF_VENV)/bin/python -c 'import numpy, auto_numpy_compat, sys; print("reference venv $(REF_VENV): Python %d.%d, numpy %s" % (sys.version_info[:2] + (numpy.__version__,)))'
 	@touch $@
 
-## test: everything, against the real AUTO executables.
+## test: everything, against the real AUTO executables, on TEST_WORKERS cores.
 # The comparisons with AUTO's own parsers run in REF_VENV; one that cannot run fails
-# (FLEXMECH_SKIP_AUTO_REFERENCE=1 skips them instead, saying so).
+# (FLEXMECH_SKIP_AUTO_REFERENCE=1 skips them instead, saying so).  A missing AUTO fails
+# the run (FLEXMECH_SKIP_AUTO is cleared here).  pytest-xdist: tests/conftest.py keeps the
+# tests that share a fixture on one worker and starts the longest first; the model cache
+# is one temporary directory for the whole run.
+TEST_WORKERS ?= 2
 test: venv auto ref-venv
-	FLEXMECH_AUTO_REF_PYTHON=$(abspath $(REF_VENV))/bin/python $(PY) -m pytest -q
+	FLEXMECH_SKIP_AUTO= FLEXMECH_AUTO_REF_PYTHON=$(abspath $(REF_VENV))/bin/python \
+	  $(PY) -m pytest -q -n $(TEST_WORKERS) --dist loadgroup --no-loadscope-reorder --durations=15
 
-## test-fast: the tests that need no AUTO run (while editing).
+## test-fast: the tests that need no AUTO run (while editing; works without AUTO).
 test-fast: venv
-	$(PY) -m pytest -q -m "not auto and not slow"
+	FLEXMECH_SKIP_AUTO=1 $(PY) -m pytest -q -m "not auto and not slow"
 
 ## slider_crank: the paper's section 4.1 end to end into results/slider_crank/:
 ## Fig. 4 (resonance curves, M = 2), Fig. 5 (R1-V boundaries) and Fig. 6 (the M = 9.2 rig,

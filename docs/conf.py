@@ -74,3 +74,7 @@ flexmech_examples_dir = str(ROOT / "examples")
 flexmech_generated_dir = str(DOCS / "_generated")
 # Seconds one example may take before the build fails (the whole set takes about a minute).
 flexmech_example_timeout = 900.0
+# Runs of the examples to take instead of running them again, when made the same way
+# (``DIR/NAME/result.json`` with the same stamp): the test suite's, which its docs build
+# test passes with ``-D flexmech_prebuilt_dir=DIR`` (tests/conftest.py `example_output`).
+flexmech_prebuilt_dir = ""

@@ -55,15 +55,20 @@ def test_constants_the_docs_tabulate_exist_in_the_package():
 
 @pytest.mark.auto
 @pytest.mark.slow
-def test_docs_build_as_html_with_warnings_as_errors(auto_install, tmp_path):
+def test_docs_build_as_html_with_warnings_as_errors(auto_install, example_output, tmp_path):
     # What `make docs` runs, into a fresh directory so that every page is read and every
-    # warning shown; the example scripts run first (again only when they or the package
-    # changed since the last build).
+    # warning shown; the example scripts' runs are the test run's own (tests/conftest.py
+    # `example_output`: made by tests/test_examples.py, or here when it has not run), which
+    # the build takes instead of running the scripts again (again only when they or the
+    # package changed since the last build).
     try:
         import sphinx  # noqa: F401
     except ImportError:
         pytest.fail("Sphinx is not installed: pip install 'sphinx>=7' (it belongs to the test extra)")
-    proc = subprocess.run([sys.executable, "-m", "sphinx", "-W", "--keep-going", "-b", "html", str(DOCS),
+    prebuilt = {Path(example_output(script)["work"]).parent for script in EXAMPLES}
+    assert len({p.parent for p in prebuilt}) == 1, prebuilt
+    proc = subprocess.run([sys.executable, "-m", "sphinx", "-W", "--keep-going", "-b", "html",
+                           "-D", f"flexmech_prebuilt_dir={next(iter(prebuilt)).parent}", str(DOCS),
                            str(tmp_path / "html")], cwd=ROOT, capture_output=True, text=True, timeout=1800,
                           env={**os.environ, "AUTO_DIR": str(auto_install.root), "MPLBACKEND": "Agg"})
     # Sphinx writes its progress to stdout, its warnings and errors to stderr: those last

@@ -3,6 +3,12 @@ venv, it derives, compiles and runs a slider-crank curve from another directory,
 its C support sources from inside the installed package and its model cache in the
 given cache directory.
 
+The wheel is built from a copy of the tree's packaging files (pyproject.toml, setup.py,
+MANIFEST.in, README.md, LICENSE, flexmech_auto/, csrc/) in the test's temporary
+directory, so that setuptools' ``build/`` and ``*.egg-info`` land there and not in the
+checkout, and with ``--no-build-isolation``: the build backend is the test environment's
+own (setuptools and wheel are in the test extra), nothing is downloaded.
+
 The fresh venv gets the wheel alone (``pip install --no-deps``); its dependencies
 (numpy, scipy, sympy, matplotlib) come from the test's own environment through a
 ``.pth`` line, which adds that site-packages directory to the path but runs none of its
@@ -10,6 +16,7 @@ own ``.pth`` files -- so the checkout's editable install stays out of it.
 """
 import json
 import os
+import shutil
 import subprocess
 import sys
 import sysconfig
@@ -20,6 +27,8 @@ import pytest
 pytestmark = [pytest.mark.auto, pytest.mark.slow]
 
 ROOT = Path(__file__).resolve().parents[1]
+# What a build of the wheel reads from the tree (the sdist's files, MANIFEST.in).
+PACKAGING = ("pyproject.toml", "setup.py", "MANIFEST.in", "README.md", "LICENSE", "flexmech_auto", "csrc")
 
 
 def _run(cmd, **kwargs):
@@ -28,9 +37,24 @@ def _run(cmd, **kwargs):
     return done
 
 
+def _copy_tree(target: Path) -> Path:
+    """The packaging files of the checkout in `target` (no caches, no build products)."""
+    ignore = shutil.ignore_patterns("__pycache__", "*.pyc", "*.egg-info", "build", "*.o", "*.so")
+    target.mkdir(parents=True)
+    for name in PACKAGING:
+        source = ROOT / name
+        if source.is_dir():
+            shutil.copytree(source, target / name, ignore=ignore)
+        else:
+            shutil.copy2(source, target / name)
+    return target
+
+
 def test_slider_crank_curve_from_an_installed_wheel_in_another_directory(auto_install, tmp_path):
     dist = tmp_path / "dist"
-    _run([sys.executable, "-m", "pip", "wheel", str(ROOT), "--no-deps", "-q", "-w", dist])
+    tree = _copy_tree(tmp_path / "tree")
+    _run([sys.executable, "-m", "pip", "wheel", tree, "--no-deps", "--no-build-isolation", "--no-index", "-q",
+          "-w", dist])
     (wheel,) = dist.glob("flexmech_auto-*.whl")
     venv = tmp_path / "venv"
     _run([sys.executable, "-m", "venv", venv])

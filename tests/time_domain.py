@@ -13,11 +13,25 @@ output (AUTO's is the maximum over the collocation mesh, NTST * NCOL + 1 = 161 p
 starts from the previous speed's orbit; where Newton finds no stable orbit next to it
 (past a fold, or where it lost stability), the state is integrated forward turn by turn
 until it settles on an attractor (the jump), then polished by Newton.
+
+Two integrators of the same equations, chosen per `TimeDomain` (`integrator=`):
+
+* ``"scipy"`` (the default): scipy's DOP853 through a Python callback of FUNC; the
+  monodromy by central differences of 2n + 1 flows integrated together;
+* ``"c"``: the package's DOP853 in C (csrc/fm_integrate.c, `flexmech_auto.simulation`:
+  scipy's coefficients and step-size control, checked against scipy step by step in
+  tests/test_simulate_slider_crank.py) over whole turns, at the same tolerances; the
+  monodromy column by column from the variational equations with FUNC's own dfdu (the
+  state's steps do not depend on the tangent: it is not in the error norm).  The
+  amplitude and the curvature at the maximum still come from scipy's dense output of the
+  one orbit, computed only when asked for: the Newton iterations, the settling turns and
+  the run-ups' steps (the bulk of the work) run in C, some 50 times faster.
 """
 from __future__ import annotations
 
 import ctypes
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -25,6 +39,7 @@ from scipy.integrate import solve_ivp
 from flexmech_auto.native import build_shared_library
 from flexmech_auto.codegen.support import CSRC, CSRC_SOURCES
 from flexmech_auto.continuation.model import prepare_model
+from flexmech_auto.simulation import STATUS_NAMES, TurnIntegrator, integrator_library
 
 TWO_PI = 2.0 * np.pi
 RTOL, ATOL = 1e-11, 1e-13        # DOP853 tolerances of every integration here
@@ -32,25 +47,52 @@ FIXED_POINT_TOL = 1e-10          # Newton's stop: max|P(y) - y| below this
 FD_STEP = 1e-6                   # central differences of the flow (as tests/floquet_check.py)
 AMPLITUDE_SAMPLES = 20001        # dense-output samples of gamma over a turn (see Orbit)
 JUMP_RESOLUTION = 1e-4           # how close sweep_up comes to a fold before it jumps
+# A jump's transient can be chaotic: at the fold of Fig. 8's R1 = 0.08 curve near V = 0.754,
+# of 40 starts 1e-9 apart (relative) 33 run into a configuration where the four-bar stops
+# assembling, 6 land on the upper period-1 branch and 1 on no period-1 orbit (measured).
+# `settle` starts again from y0 (1 + SETTLE_NUDGE k), k = 1, 2, ..., up to SETTLE_STARTS
+# starts, instead of depending on which side of that divide the rounding puts the first.
+SETTLE_NUDGE = 1e-9
+SETTLE_STARTS = 64
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Orbit:
     """A period-1 orbit found by time integration.
 
     state: y at u = 0; amplitude: max |gamma| over the turn, from DOP853's 7th-order dense
     output sampled at 20001 points (spacing 2 pi / 20000: for a harmonic of order k <= 3
     and amplitude A the sampled maximum is short by at most A (3 pi / 20000)^2 / 2, about
-    1e-7 A); multipliers: eigenvalues of the monodromy matrix."""
+    1e-7 A); multipliers: eigenvalues of the monodromy matrix.  With the C integrator the
+    amplitude is computed when first asked for, from scipy's dense output of this orbit's
+    turn (`dense`)."""
 
     V: float
     state: np.ndarray
-    amplitude: float
     multipliers: np.ndarray
+    known_amplitude: float | None = field(default=None, repr=False)
+    time_domain: "TimeDomain | None" = field(default=None, repr=False)
 
     @property
     def stable(self) -> bool:
         return bool(np.all(np.abs(self.multipliers) < 1.0))
+
+    @cached_property
+    def dense(self):
+        """(u, y(u)) over the turn at AMPLITUDE_SAMPLES points: scipy's DOP853 (RTOL, ATOL)
+        from `state`, its dense output sampled."""
+        td = self.time_domain
+        td.par[td.V_slot] = self.V
+        sol = solve_ivp(lambda u, y: td.func(y, u), (0.0, TWO_PI), self.state, method="DOP853",
+                        rtol=RTOL, atol=ATOL, dense_output=True)
+        u = np.linspace(0.0, TWO_PI, AMPLITUDE_SAMPLES)
+        return u, sol.sol(u)
+
+    @cached_property
+    def amplitude(self) -> float:
+        if self.known_amplitude is not None:
+            return self.known_amplitude
+        return float(np.max(np.abs(self.dense[1][self.time_domain.gamma])))
 
 
 class _Func:
@@ -88,11 +130,18 @@ class _Func:
 class TimeDomain:
     """A model's FUNC integrated over crank turns at fixed parameter `values` and speed V."""
 
-    def __init__(self, model_name: str, values: dict, auto_install, cache_dir):
+    def __init__(self, model_name: str, values: dict, auto_install, cache_dir, integrator: str = "scipy"):
+        if integrator not in ("scipy", "c"):
+            raise ValueError(f"integrator {integrator!r}: 'scipy' or 'c'")
         model = prepare_model(model_name, auto_install)
-        lib = build_shared_library(model.source, cache_dir, install=auto_install,
-                                   extra_sources=[CSRC / s for s in CSRC_SOURCES], include_dirs=[CSRC])
+        if integrator == "c":
+            # one library: FUNC, csrc/ and the turn integrator (fm_integrate.c)
+            lib = integrator_library(model, auto_install, cache_dir)
+        else:
+            lib = build_shared_library(model.source, cache_dir, install=auto_install,
+                                       extra_sources=[CSRC / s for s in CSRC_SOURCES], include_dirs=[CSRC])
         layout = model.layout
+        self.integrator = integrator
         self.n = layout.ndim - 2                 # independent coordinates and their speeds
         self.par = np.zeros(layout.npar)
         for name, value in values.items():
@@ -100,6 +149,19 @@ class TimeDomain:
         self.V_slot = layout.parameter_slot("V")
         self.gamma = layout.state.index("gamma")
         self.func = _Func(lib, layout.ndim, self.par)
+        self.turns = TurnIntegrator(lib, layout, rtol=RTOL, atol=ATOL) if integrator == "c" else None
+
+    def _c_turns(self, V, y0, turns: int, tangent=None, record: bool = False):
+        """`turns` turns in C from y0 at speed V, the step size chosen afresh (as scipy does
+        at every call): (end state, points or None, the tangent after the last turn times
+        its growth, or None)."""
+        self.par[self.V_slot] = V
+        y = np.array(y0, dtype=float)
+        v = None if tangent is None else np.array(tangent, dtype=float)
+        status, points, growth = self.turns.turns(self.par, y, turns, tangent=v, h=np.zeros(1), record=record)
+        if status != 0 or not np.all(np.isfinite(y)):
+            raise RuntimeError(f"integration failed at V = {V}: {STATUS_NAMES.get(status, status)}")
+        return y, points, None if v is None else v * np.exp(growth[-1])
 
     def _solve(self, V, y0, rhs, dense=False):
         self.par[self.V_slot] = V
@@ -110,11 +172,22 @@ class TimeDomain:
 
     def map(self, V: float, y0) -> np.ndarray:
         """The stroboscopic map P(y0) = y(2 pi)."""
+        if self.integrator == "c":
+            return self._c_turns(V, y0, 1)[0]
         return self._solve(V, np.asarray(y0, float), lambda u, y: self.func(y, u)).y[:, -1]
 
     def map_and_monodromy(self, V: float, y0, dense: bool = False):
-        """P(y0), dP/dy (central differences of 2n perturbed flows, integrated together
-        with y0's so that they share the steps), and the solution (dense if asked)."""
+        """P(y0), dP/dy and the solution (dense if asked; None with the C integrator).
+        scipy: dP/dy by central differences of 2n perturbed flows, integrated together with
+        y0's so that they share the steps.  C: column j from the variational equations
+        with the tangent e_j (y0's steps are the same for every column)."""
+        if self.integrator == "c":
+            ends, columns = [], []
+            for e in np.eye(self.n):
+                end, _, column = self._c_turns(V, y0, 1, tangent=e)
+                ends.append(end)
+                columns.append(column)
+            return ends[0], np.column_stack(columns), None
         n, h = self.n, FD_STEP
         starts = [y0] + [y0 + s * h * e for e in np.eye(n) for s in (1.0, -1.0)]
 
@@ -138,8 +211,10 @@ class TimeDomain:
                 return None
             r = p - y
             if np.max(np.abs(r)) < FIXED_POINT_TOL:
+                if sol is None:              # the C integrator: the amplitude when asked for
+                    return Orbit(V, y, np.linalg.eigvals(mono), time_domain=self)
                 g = sol.sol(np.linspace(0.0, TWO_PI, AMPLITUDE_SAMPLES))[self.gamma]
-                return Orbit(V, y, float(np.max(np.abs(g))), np.linalg.eigvals(mono))
+                return Orbit(V, y, np.linalg.eigvals(mono), float(np.max(np.abs(g))), self)
             try:
                 y = y + np.linalg.solve(mono - np.eye(self.n), -r)
             except np.linalg.LinAlgError:
@@ -152,8 +227,30 @@ class TimeDomain:
         """The period-1 attractor that y0 runs into at speed V: integrate turn by turn and,
         every `check_every` turns once a turn moves the stroboscopic point by less than 2 %
         of its size, try Newton from there, accepting a stable orbit within 30 turns'
-        motion of it (a raise if none by `max_turns`)."""
+        motion of it.  A transient that runs into a configuration where the mechanism stops
+        assembling, or reaches no period-1 orbit within `max_turns`, is started again from
+        y0 (1 + SETTLE_NUDGE k), k = 1, 2, ... (SETTLE_STARTS starts in all; a raise if none
+        settles)."""
+        y0 = np.asarray(y0, float)
+        for k in range(SETTLE_STARTS):
+            try:
+                return self._settle_once(V, y0 * (1.0 + SETTLE_NUDGE * k), max_turns, check_every)
+            except RuntimeError as err:
+                failure = err
+        raise RuntimeError(f"{failure} (and from {SETTLE_STARTS - 1} nudged starts)")
+
+    def _settle_once(self, V: float, y0, max_turns: int, check_every: int) -> Orbit:
         y = np.asarray(y0, float).copy()
+        if self.integrator == "c":           # check_every turns a call: the same checks at the same turns
+            for _ in range(check_every, max_turns + 1, check_every):
+                _, points, _ = self._c_turns(V, y, check_every, record=True)
+                step = np.max(np.abs(points[-1] - (points[-2] if check_every > 1 else y)))
+                y = points[-1].copy()
+                if step < 0.02 * np.max(np.abs(y)):
+                    orbit = self.newton(V, y, max_step=max(30.0 * step, 1e-9))
+                    if orbit is not None and orbit.stable:
+                        return orbit
+            raise RuntimeError(f"no period-1 steady state within {max_turns} turns at V = {V}")
         for turn in range(1, max_turns + 1):
             y_next = self.map(V, y)
             step = np.max(np.abs(y_next - y))
@@ -254,11 +351,8 @@ def flip_only(multipliers) -> bool:
 def curvature_at_maximum(td: TimeDomain, orbit: Orbit) -> float:
     """|gamma''| where |gamma| is largest on the orbit (gamma'' from FUNC at that state):
     what decides how far a maximum taken over sample points can fall short of the true one."""
+    u, y = orbit.dense                                   # scipy's dense output of the turn
     td.par[td.V_slot] = orbit.V
-    sol = solve_ivp(lambda u, y: td.func(y, u), (0.0, TWO_PI), orbit.state, method="DOP853",
-                    rtol=RTOL, atol=ATOL, dense_output=True)
-    u = np.linspace(0.0, TWO_PI, AMPLITUDE_SAMPLES)
-    y = sol.sol(u)
     k = int(np.argmax(np.abs(y[td.gamma])))
     speed = td.n // 2 + td.gamma                      # state = (coordinates, their speeds)
     return float(abs(td.func(y[:, k], u[k])[speed]))

@@ -7,6 +7,10 @@ the ``flexmech`` command's help printed from its parser.
   ``docs/_generated/NAME/``.  A script runs again only when its text or the package's
   sources changed (a content hash in ``docs/_generated/NAME/.stamp``).  A script that
   fails, or that writes no ``wrote PATH`` line, fails the build with its output.
+  ``-D flexmech_prebuilt_dir=DIR`` (the test suite's, tests/conftest.py `example_output`)
+  takes a script's run from ``DIR/NAME/`` instead of running it again, when that run was
+  made the same way (``result.json``: exit 0, the same stamp; its output directory in
+  ``work/NAME/``).
 * ``.. flexmech-constants:: MODULE`` with one name a line: a table of those module-level
   constants with their values and the comments above them in the source, read at build
   time (a name that is gone fails the build); ``NAME -- text`` gives the text for a
@@ -34,6 +38,7 @@ import re
 import hashlib
 import importlib
 import inspect
+import json
 import os
 import shutil
 import subprocess
@@ -99,20 +104,48 @@ def _run_example(script: Path, generated: Path, timeout: float) -> float:
                              "printed no 'wrote PATH' line") + f":\n{proc.stdout}")
     out = scratch / name
     out.mkdir(exist_ok=True)
-    (out / "output.txt").write_text(proc.stdout)
+    _install(out, proc.stdout, generated, name)
+    shutil.rmtree(scratch, ignore_errors=True)
+    return seconds
+
+
+def _install(out: Path, stdout: str, generated: Path, name: str) -> None:
+    """`out` (a script's output directory) with its printed output as ``output.txt``
+    becomes ``generated/NAME``, replacing the old one whole."""
+    (out / "output.txt").write_text(stdout)
     final = generated / name
     old = generated / f".old-{name}-{os.getpid()}"
     if final.exists():
         final.rename(old)
     out.rename(final)
     shutil.rmtree(old, ignore_errors=True)
-    shutil.rmtree(scratch, ignore_errors=True)
-    return seconds
+
+
+def _take_prebuilt(script: Path, prebuilt: Path, generated: Path, stamp: str) -> bool:
+    """The run of `script` in ``prebuilt/NAME`` (result.json and work/NAME/, as
+    tests/conftest.py writes them) into ``generated/NAME``, when it ran the same script on
+    the same sources and exited 0 having written every file it names; False otherwise."""
+    name = script.stem
+    try:
+        result = json.loads((prebuilt / name / "result.json").read_text())
+    except (OSError, ValueError):
+        return False
+    out = Path(result.get("work", prebuilt / name / "work")) / name
+    wrote = [line.split(None, 1)[1] for line in result.get("stdout", "").splitlines() if line.startswith("wrote ")]
+    if (result.get("returncode") != 0 or result.get("stamp") != stamp or not wrote or not out.is_dir()
+            or not all((out.parent / p).is_file() for p in wrote)):
+        return False
+    copy = generated / f".prebuilt-{name}-{os.getpid()}"
+    shutil.rmtree(copy, ignore_errors=True)
+    shutil.copytree(out, copy)
+    _install(copy, result["stdout"], generated, name)
+    return True
 
 
 def run_examples(app: Sphinx) -> None:
     examples = Path(app.config.flexmech_examples_dir)
     generated = Path(app.config.flexmech_generated_dir)
+    prebuilt = Path(app.config.flexmech_prebuilt_dir) if app.config.flexmech_prebuilt_dir else None
     generated.mkdir(parents=True, exist_ok=True)
     sources = _sources_hash(examples.parent)
     for script in sorted(examples.glob("*.py")):
@@ -120,6 +153,10 @@ def run_examples(app: Sphinx) -> None:
         stamp_file = generated / script.stem / ".stamp"
         if stamp_file.is_file() and stamp_file.read_text() == stamp:
             logger.info(f"flexmech_docs: examples/{script.name}: up to date")
+            continue
+        if prebuilt is not None and _take_prebuilt(script, prebuilt, generated, stamp):
+            stamp_file.write_text(stamp)
+            logger.info(f"flexmech_docs: examples/{script.name}: the run in {prebuilt / script.stem} taken")
             continue
         logger.info(f"flexmech_docs: running examples/{script.name} ...")
         seconds = _run_example(script, generated, app.config.flexmech_example_timeout)
@@ -384,6 +421,7 @@ def setup(app: Sphinx):
     app.add_config_value("flexmech_examples_dir", "", "env")
     app.add_config_value("flexmech_generated_dir", "", "env")
     app.add_config_value("flexmech_example_timeout", 900.0, "env")
+    app.add_config_value("flexmech_prebuilt_dir", "", "env")
     app.connect("builder-inited", run_examples)
     app.connect("autodoc-process-docstring", numpydoc_for_napoleon, priority=400)
     app.connect("autodoc-process-docstring", restore_plain_properties, priority=600)
