@@ -47,12 +47,22 @@ SHARED = "FLEXMECH_TEST_SHARED"
 CHEAP_FIXTURES = {"auto_install", "auto_install_for_demos", "exe_cache", "example_output", "tmp_path_factory",
                   "tmpdir_factory", "worker_id", "testrun_uid", "monkeypatch", "cache", "pytestconfig",
                   "record_testsuite_property"}
-# Seconds of the longest groups (test files, or what shares a fixture) on one core, measured
-# with `pytest --durations=0` (2 cores, load ~2): under xdist they are handed out first,
-# longest first; everything else follows in collection order.
+# Seconds of the longest test files on one pytest-xdist worker of two (make test, the
+# machine otherwise idle, measured with --durations=0): under xdist they are handed out
+# longest first, everything else after them in collection order, so that the two workers
+# finish together.  The examples come before the docs build, which takes their runs.
 LONG_RUNNING = {
-    "tests/test_events_family.py": 300,
-    "tests/test_four_bar_paper.py": 120,
+    "tests/test_events_family.py": 270,
+    "tests/test_simulate_slider_crank.py": 95,
+    "tests/test_examples.py": 70,
+    "tests/test_four_bar_paper.py": 64,
+    "tests/test_boundary_map_slider_crank.py": 56,
+    "tests/test_modes_study_slider_crank.py": 55,
+    "tests/test_four_bar_2flex_stiff.py": 45,
+    "tests/test_cascade_slider_crank.py": 43,
+    "tests/test_derivation_independent.py": 42,
+    "tests/test_user_model.py": 30,
+    "tests/test_docs.py": 20,
 }
 
 

@@ -28,6 +28,7 @@ to any other event of the curve (they reach at most 0.26 of it over the family).
 """
 from __future__ import annotations
 
+import ctypes
 import math
 import os
 import time
@@ -126,16 +127,47 @@ def library(model_name: str, cache_dir: Path, install: AutoInstall | None = None
                                 extra_sources=[CSRC / s for s in CSRC_SOURCES], include_dirs=[CSRC])
 
 
+class Jacobian:
+    """`NativeFunc.jacobian` with fixed buffers (the same call of FUNC, IJAC = 1, on zeroed
+    dfdu and dfdp: the same numbers, and `monodromy` bit for bit the same), for the some
+    10^3 calls of one monodromy: 2.5-3 times faster (measured: 38 -> 13 ms a slider-crank
+    turn)."""
+
+    def __init__(self, func: NativeFunc, par):
+        dbl = ctypes.POINTER(ctypes.c_double)
+        self.ndim = nd = func.ndim
+        self.par = np.ascontiguousarray(par, dtype=float)
+        self.u = np.zeros(nd)
+        self.f = np.zeros(nd)
+        self.dfdu = np.zeros(nd * nd)
+        self.dfdp = np.zeros(nd * func.npar)
+        self._func = func._func
+        self._args = [a.ctypes.data_as(dbl) for a in (self.u, self.par, self.f, self.dfdu, self.dfdp)]
+
+    def __call__(self, y, angle: float):
+        """(f, dfdu) at state (y, sin angle, cos angle), as NativeFunc.jacobian returns them
+        (views of the buffers: used before the next call)."""
+        n = len(y)
+        self.u[:n] = y
+        self.u[n], self.u[n + 1] = math.sin(angle), math.cos(angle)
+        self.dfdu[:] = 0.0
+        self.dfdp[:] = 0.0
+        pu, ppar, pf, pj, pp = self._args
+        self._func(self.ndim, pu, None, ppar, 1, pf, pj, pp)
+        return self.f, self.dfdu.reshape(self.ndim, self.ndim).T
+
+
 def monodromy(func: NativeFunc, par, y0, u0: float, n: int) -> np.ndarray:
     """The monodromy matrix of the independent coordinates and speeds (n x n) over one
     crank turn from angle u0: y' = f(y, u), Phi' = df/dy Phi, Phi(u0) = I, with FUNC's own
     dfdu and the oscillator held on its circle (x_s = sin u, y_c = cos u).  The reduced
     system is periodic in u, not autonomous: it has no trivial multiplier."""
     par = np.asarray(par, float)
+    jacobian = Jacobian(func, par)
 
     def rhs(u, z):
-        f, J = func.jacobian(np.r_[z[:n], math.sin(u), math.cos(u)], par)
-        return np.r_[f[:n], (J[:n, :n] @ z[n:].reshape(n, n)).ravel()]
+        f, J = jacobian(z[:n], u)
+        return np.concatenate((f[:n], (J[:n, :n] @ z[n:].reshape(n, n)).ravel()))
 
     z0 = np.r_[np.asarray(y0, float), np.eye(n).ravel()]
     sol = solve_ivp(rhs, (u0, u0 + 2 * np.pi), z0, method="DOP853", rtol=RTOL, atol=ATOL)

@@ -231,7 +231,7 @@ def test_four_bar_events_say_their_piece(fig8):
     assert len({e.piece for e in curve.events}) >= 2
 
 
-def test_four_bar_conventions_clockwise_equals_crossed_by_mirror_symmetry(auto_install, tmp_path):
+def test_four_bar_conventions_clockwise_equals_crossed_by_mirror_symmetry(fig8, auto_install, tmp_path):
     # Reflecting the linkage in the ground line turns a counter-clockwise crank on the
     # crossed branch into a clockwise crank on the open one: the two curves must agree
     # (to the continuation's accuracy, 1e-6), while both differ from the default
@@ -239,7 +239,7 @@ def test_four_bar_conventions_clockwise_equals_crossed_by_mirror_symmetry(auto_i
     values = {**FOUR_BAR_FIG8["fixed"], "R1": 0.04}
     cw = compute_curve("four_bar_cw", values, 0.1, 1.35, tmp_path / "cw", install=auto_install, progress=None)
     crossed = compute_curve("four_bar_crossed", values, 0.1, 1.35, tmp_path / "x", install=auto_install, progress=None)
-    ccw = compute_curve("four_bar", values, 0.1, 1.35, tmp_path / "ccw", install=auto_install, progress=None)
+    ccw = fig8[0.04]       # compute_curve("four_bar", values, 0.1, 1.35, ...), the fixture's own call
     assert [e.type for e in cw.events] == [e.type for e in crossed.events]
     np.testing.assert_allclose([e.V for e in cw.events], [e.V for e in crossed.events], rtol=1e-6)
     jump_ccw = max(e.V for e in ccw.events_of("LP"))

@@ -57,11 +57,11 @@ def test_slider_crank_curve_from_an_installed_wheel_in_another_directory(auto_in
           "-w", dist])
     (wheel,) = dist.glob("flexmech_auto-*.whl")
     venv = tmp_path / "venv"
-    _run([sys.executable, "-m", "venv", venv])
+    _run([sys.executable, "-m", "venv", "--without-pip", venv])      # this pip installs into it (5 s less)
     python = venv / "bin" / "python"
     site = _run([python, "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"]).stdout.strip()
     Path(site, "test_dependencies.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
-    _run([python, "-m", "pip", "install", "-q", "--no-deps", "--no-index", wheel])
+    _run([sys.executable, "-m", "pip", "--python", python, "install", "-q", "--no-deps", "--no-index", wheel])
 
     elsewhere = tmp_path / "elsewhere"
     elsewhere.mkdir()
