@@ -25,7 +25,8 @@ Two integrators of the same equations, chosen per `TimeDomain` (`integrator=`):
   state's steps do not depend on the tangent: it is not in the error norm).  The
   amplitude and the curvature at the maximum still come from scipy's dense output of the
   one orbit, computed only when asked for: the Newton iterations, the settling turns and
-  the run-ups' steps (the bulk of the work) run in C, some 50 times faster.
+  the run-ups' steps (the bulk of the work) run in C: R1 = 0.08's run-up of Fig. 8 took
+  10 s against 5.3 min with scipy (one after the other on the same loaded machine, load 5-8).
 """
 from __future__ import annotations
 
