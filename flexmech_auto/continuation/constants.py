@@ -143,22 +143,28 @@ def sweep_constants(layout: ModelLayout, parameter: str, lower: float, upper: fl
 
 
 LOCUS_STEPS = dict(NMX=1500, NPR=100000, DS=0.005, DSMIN=1e-5, DSMAX=0.01)
+# AUTO keeps a torus bifurcation's angle in PAR(12) (reserved: codegen.layout) and frees it
+# on a torus locus (periodic.f90, INITPS: ICP = [p1, p2, PERIOD, 12] on a restart).
+TORUS_ANGLE = 12
 
 
 def locus_constants(layout: ModelLayout, located_in: str, second: str, irs: int | str,
-                    bounds: dict[str, tuple[float, float]], amp_max: float, ds: float) -> AutoConstants:
-    """Two-parameter continuation (ISW=2) of the fold or period doubling labelled `irs`,
-    located in `located_in`, freeing `second` too (AUTO manual, "Folds and period-doublings":
-    ICP = [located_in, second, PERIOD]); stops where a parameter leaves its `bounds` or the
-    amplitude passes `amp_max`.  The first run from an LP/PD label only generates starting
-    data (ISW=-2 internally); a second run from its end computes the locus."""
+                    bounds: dict[str, tuple[float, float]], amp_max: float, ds: float,
+                    torus: bool = False) -> AutoConstants:
+    """Two-parameter continuation (ISW=2) of the fold, period doubling or (`torus`) torus
+    bifurcation labelled `irs`, located in `located_in`, freeing `second` too (AUTO manual,
+    "Folds and period-doublings": ICP = [located_in, second, PERIOD]; a torus also frees
+    its angle, PAR(12)); stops where a parameter leaves its `bounds` or the amplitude
+    passes `amp_max`.  The first run from an LP/PD/TR label only generates starting data
+    (ISW=-2 internally); a second run from its end computes the locus."""
     c = periodic_constants(
         layout, located_in,
         comment=(f"Locus of the bifurcation labelled {irs} in ({located_in}, {second}) (ISW=2).",),
     )
     stops = {k: tuple(v) for k, v in bounds.items()}
     stops[layout.amplitude_name] = (amp_max,)
-    return c.with_(ICP=(located_in, second, "PERIOD", layout.amplitude_name), IRS=irs, ISW=2, ILP=0, ISP=0,
+    free = (located_in, second, "PERIOD") + ((TORUS_ANGLE,) if torus else ())
+    return c.with_(ICP=free + (layout.amplitude_name,), IRS=irs, ISW=2, ILP=0, ISP=0,
                    UZSTOP=stops, **{**LOCUS_STEPS, "DS": ds})
 
 
