@@ -215,11 +215,18 @@ def _loop_check(geometry: tuple, values: Mapping[str, float]) -> None:
 
 @dataclass(frozen=True)
 class ParameterTable:
-    """A mechanism's parameters (in declaration order) and its geometric check, if any."""
+    """A mechanism's parameters (in declaration order) and its geometric check, if any.
+
+    `dimensions` is what each part's physical quantity is in the parameters, as plain data
+    ``((quantity, kind, expression), ...)`` (``("phi3.mass", "mass", "M")``: the link's
+    mass over ``mbar L`` is M), recorded by `flexmech_auto.mechanisms.parts`; a rig in
+    physical units maps onto the parameters through it (`flexmech_auto.physical.map_rig`).
+    None for a mechanism not built from parts."""
 
     mechanism: str
     ranges: tuple
     geometry: tuple | None = None
+    dimensions: tuple | None = None
 
     @property
     def names(self) -> tuple[str, ...]:

@@ -161,6 +161,10 @@ class Mechanism:
         The loop's geometric check as plain data, ``(kind, ((label, expression), ...))``
         with each length an expression in the parameter names
         (`flexmech_auto.parameters.LOOP_CHECKS`); `flexmech_auto.mechanisms.parts` sets it.
+    dimensions : tuple, optional
+        Each part's physical quantity as an expression in the parameter names,
+        ``((quantity, kind, expression), ...)`` (`flexmech_auto.parameters.ParameterTable`);
+        `flexmech_auto.mechanisms.parts` sets it.
     """
 
     name: str
@@ -176,6 +180,7 @@ class Mechanism:
     origin: str = ""
     description: str = field(default="", compare=False)
     geometry: tuple | None = field(default=None, compare=False)
+    dimensions: tuple | None = field(default=None, compare=False)
 
     def __post_init__(self) -> None:
         for name in ("independent", "dependent", "generalized_forces",
@@ -273,7 +278,7 @@ class Mechanism:
 
     def parameter_table(self) -> ParameterTable:
         """The parameters as plain data (no SymPy), with the mechanism's geometric check."""
-        return ParameterTable(self.name, tuple(p.range for p in self.parameters), self.geometry)
+        return ParameterTable(self.name, tuple(p.range for p in self.parameters), self.geometry, self.dimensions)
 
     def validate(self, values: Mapping[str, float]) -> dict[str, float]:
         """Check parameter values and complete them with the defaults.

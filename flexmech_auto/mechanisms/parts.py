@@ -33,6 +33,7 @@ from typing import Sequence
 import sympy as sp
 
 from .base import Mechanism, Parameter, frame_velocity, integrate_over_span
+from .dimensions import part_dimensions
 
 __all__ = ["Crank", "FlexibleLink", "RigidLink", "Slider", "GroundPivot", "single_loop", "parameter",
            "crank_parameter", "speed_parameter", "damping_parameter", "KINEMATICS", "BRANCHES"]
@@ -271,7 +272,7 @@ def single_loop(name: str, links: Sequence, end, parameters: Sequence[Parameter]
         name=name, time=u, independent=independent, dependent=dependent, kinetic_energy=kinetic,
         potential_energy=potential, generalized_forces=forces, holonomic_constraints=constraints,
         assembly_guess=guess, parameters=parameters, origin=origin or f"{__name__}:single_loop({name!r})",
-        description=description, geometry=geometry)
+        description=description, geometry=geometry, dimensions=part_dimensions(links, end, value))
 
 
 def _complete(parameters) -> tuple:

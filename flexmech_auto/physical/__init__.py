@@ -1,5 +1,7 @@
-"""Convert between a physical slider-crank rig (lengths, masses, rpm, N) and the
-non-dimensional groups of Beale & Lee (1996), eq. (34): ``gamma, R1, V, M, F, mu1``.
+"""Mechanisms in physical units: the non-dimensional groups of Beale & Lee (1996), eq. (34)
+(``gamma, R1, V, M, F, mu1``), a rig of any mechanism built from parts (`Rig`, its
+lengths, sections, masses, forces, damping and crank speeds) mapped onto a model's
+parameters (`map_rig`), and the paper's slider-crank rig (`SliderCrankRig`, one case).
 
 Its modules, each pure arithmetic or data (numpy and the standard library only, nothing
 else from the package; no model is run and no file read):
@@ -7,6 +9,10 @@ else from the package; no model is run and no file read):
 * ``physical.units``: a tiny explicit unit table (`UNITS`) and conversions to SI;
 * ``physical.nondimensional``: the beam frequency and the groups of eq. (34);
 * ``physical.rig``: the `SliderCrankRig` description;
+* ``physical.rig_description``: `Rig`, any mechanism in physical units (`load_rig` from a
+  TOML or JSON file);
+* ``physical.rig_map``: `map_rig`, a `Rig` on a model's parameters (`RigMapping`), from
+  the model's own part dimensions, and the damping of every mode;
 * ``physical.experiment``: the apparatus of the paper's section 4.1.2 (M = 9.2) and the
   speeds it reports, as data (`EXPERIMENT`, `EXPERIMENT_EVENTS`, `paper_experiment_rig`).
 
@@ -42,11 +48,13 @@ mechanisms", J. Sound Vib. 192(5) (1996) 941-957, eq. (34)-(35) and section 4.1.
 """
 
 from .experiment import (EXPERIMENT, EXPERIMENT_EVENTS, EXPERIMENT_SOURCE, PAPER_DAMPING_RATIO, PAPER_M_PRINTED,
-                         PAPER_MU1, PAPER_MU1_PAIRING_V, ReportedEvent, paper_experiment_rig)
+                         PAPER_MU1, PAPER_MU1_PAIRING_V, PAPER_RPM, ReportedEvent, paper_experiment_rig, paper_rig)
 from .nondimensional import (bending_stiffness_from_frequency, damping_ratio_from_mu1, first_frequency_hz,
                              mu1_from_damping_ratio, nondimensional_force, omega_from_V, physical_force,
                              rpm_from_V, V_from_omega, V_from_rpm)
 from .rig import SliderCrankRig
+from .rig_description import Rig, load_rig, rig_from_dict
+from .rig_map import ModeDamping, RigMapping, map_rig
 from .units import UNITS, UnitError, convert, from_si, to_si
 
 # Public as well, though not in __all__ (as in the single module): the unit constants and
@@ -60,7 +68,7 @@ __all__ = [
     "V_from_rpm", "rpm_from_V", "V_from_omega", "omega_from_V",
     "mu1_from_damping_ratio", "damping_ratio_from_mu1",
     "nondimensional_force", "physical_force",
-    "SliderCrankRig", "ReportedEvent",
+    "SliderCrankRig", "ReportedEvent", "Rig", "load_rig", "rig_from_dict", "RigMapping", "ModeDamping", "map_rig",
     "PAPER_MU1", "PAPER_DAMPING_RATIO", "PAPER_MU1_PAIRING_V", "PAPER_M_PRINTED",
-    "EXPERIMENT", "EXPERIMENT_EVENTS", "EXPERIMENT_SOURCE", "paper_experiment_rig",
+    "EXPERIMENT", "EXPERIMENT_EVENTS", "EXPERIMENT_SOURCE", "paper_experiment_rig", "paper_rig", "PAPER_RPM",
 ]

@@ -2,7 +2,7 @@
 data for comparison only, never results.
 
 The apparatus is `EXPERIMENT` (as printed) and `paper_experiment_rig` (as a
-`SliderCrankRig`); the speeds the paper reports are `EXPERIMENT_EVENTS`, each a
+`SliderCrankRig`, and each crank as a general `Rig`: `paper_rig`); the speeds the paper reports are `EXPERIMENT_EVENTS`, each a
 `ReportedEvent` with its source and its named tolerances (`EVENT_REL_TOL`,
 `EVENT_LOOSE_REL_TOL`).
 """
@@ -13,6 +13,8 @@ from dataclasses import dataclass
 
 from .nondimensional import V_from_rpm
 from .rig import SliderCrankRig
+from .rig_description import Rig
+from .units import INCH
 
 EXPERIMENT_SOURCE = ("Beale & Lee, J. Sound Vib. 192(5) (1996) 941-957, sec. 4.1.2 "
                      "'Non-dimensionalized mass M = 9.2' and the text after Fig. 6")
@@ -163,3 +165,17 @@ def paper_experiment_rig() -> SliderCrankRig:
         e["length_in"], e["mass_per_length_lb_per_in"], e["first_frequency_hz"], e["slider_mass_lb"],
         damping_ratio=e["damping_ratio"], crank_lengths=e["crank_lengths_in"],
         length_unit="in", mass_per_length_unit="lb/in", frequency_unit="Hz", mass_unit="lb")
+
+
+# The experiment's speed range [rpm]: its curves run from V = 0.1 (228 rpm) to 2300 rpm.
+PAPER_RPM = (228.0, 2300.0)
+
+
+def paper_rig(crank_length_in: float) -> Rig:
+    """One crank of the section 4.1.2 apparatus as a general `Rig` of ``slider_crank``: the
+    rod and piston of `paper_experiment_rig`, the crank `crank_length_in` [in], the paper's
+    constant mu1 = 0.085 (its damping ratio 0.02 is kept, and compared, not used) and its
+    analysis value M = 9.2 set in place of the masses' 9.237 (`PAPER_M_PRINTED`)."""
+    return paper_experiment_rig().as_rig(crank_length_in * INCH, mu1=PAPER_MU1, rpm=PAPER_RPM,
+                                         parameters={"M": PAPER_M_PRINTED},
+                                         name=f"Beale & Lee sec. 4.1.2 apparatus, {crank_length_in:g} in crank")

@@ -1,5 +1,6 @@
 """The rig: `SliderCrankRig`, a slider-crank with a flexible (pinned-pinned) rod in SI,
-built from any units of `UNITS` and giving its non-dimensional groups.
+built from any units of `UNITS` and giving its non-dimensional groups; one case of the
+general `Rig` (`SliderCrankRig.as_rig`), which `map_rig` maps onto the model's parameters.
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ import numpy as np
 
 from .nondimensional import (bending_stiffness_from_frequency, first_frequency_hz, mu1_from_damping_ratio,
                              omega_from_V, rpm_from_V, V_from_rpm)
+from .rig_description import Rig
 from .units import from_si, to_si
 
 
@@ -158,6 +160,31 @@ class SliderCrankRig:
                                   to_si(slider_mass, mass_unit, "mass"), damping_ratio=damping_ratio,
                                   crank_lengths=tuple(to_si(a, length_unit, "length")
                                                       for a in np.atleast_1d(crank_lengths)))
+
+    def as_rig(self, crank_length: float | None = None, *, mu1: float | None = None, rpm=None,
+               reference_rpm: float | None = None, parameters: dict | None = None, name: str = "") -> Rig:
+        """This slider-crank as a general `Rig` of the model ``slider_crank`` (its rod is
+        the link ``phi``; no gas force), for `map_rig`.
+
+        Parameters
+        ----------
+        crank_length : float, optional
+            The crank [m] (default: the rig's only crank, if it has one).
+        mu1 : float, optional
+            A constant mu1 as it is (the paper's convention); without it the rod's damping
+            ratio gives ``mu1 = 2 zeta / V`` at `reference_rpm`.
+        rpm, reference_rpm, parameters, name
+            As `Rig`'s.
+        """
+        if crank_length is None and len(self.crank_lengths) == 1:
+            crank_length = self.crank_lengths[0]
+        quantities = {"phi.length": self.length, "phi.EI": self.bending_stiffness,
+                      "phi.mass_per_length": self.mass_per_length, "slider.mass": self.slider_mass,
+                      "slider.force": 0.0}
+        if crank_length is not None:
+            quantities["crank.length"] = _positive("crank length", crank_length)
+        damping = {"phi": (self.damping_ratio,)} if self.damping_ratio > 0 else {}
+        return Rig(quantities, damping, mu1, rpm, reference_rpm, dict(parameters or {}), name)
 
     # -- derived groups -----------------------------------------------------------------
     @property

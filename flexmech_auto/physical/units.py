@@ -20,15 +20,19 @@ POUND_FORCE = POUND * STANDARD_GRAVITY   # N, = 4.4482216152605
 PSI = POUND_FORCE / INCH**2        # Pa, = 6894.757293168...
 
 UNITS: dict[str, dict[str, float]] = {
-    "length": {"m": 1.0, "mm": 1e-3, "in": INCH},
-    "mass": {"kg": 1.0, "lb": POUND},
-    "mass per length": {"kg/m": 1.0, "lb/in": POUND / INCH},
-    "density": {"kg/m^3": 1.0, "lb/in^3": POUND / INCH**3},
+    "length": {"m": 1.0, "cm": 1e-2, "mm": 1e-3, "in": INCH},
+    "mass": {"kg": 1.0, "g": 1e-3, "lb": POUND},
+    "mass per length": {"kg/m": 1.0, "g/m": 1e-3, "lb/in": POUND / INCH},
+    "density": {"kg/m^3": 1.0, "g/cm^3": 1e3, "lb/in^3": POUND / INCH**3},
     # frequency in cycles per second; rad/s is an angular speed, 2 pi rad per cycle
     "frequency": {"Hz": 1.0, "rpm": 1.0 / 60.0, "rad/s": 1.0 / (2.0 * math.pi)},
-    "pressure": {"Pa": 1.0, "MPa": 1e6, "GPa": 1e9, "psi": PSI},
+    "pressure": {"Pa": 1.0, "MPa": 1e6, "GPa": 1e9, "N/mm^2": 1e6, "psi": PSI},
     "force": {"N": 1.0, "lbf": POUND_FORCE},
-    "bending stiffness": {"N m^2": 1.0, "lbf in^2": POUND_FORCE * INCH**2},
+    "bending stiffness": {"N m^2": 1.0, "N mm^2": 1e-6, "lbf in^2": POUND_FORCE * INCH**2},
+    # a section's area and second moment of area, a rigid link's moment of inertia
+    "area": {"m^2": 1.0, "mm^2": 1e-6, "in^2": INCH**2},
+    "second moment of area": {"m^4": 1.0, "mm^4": 1e-12, "in^4": INCH**4},
+    "moment of inertia": {"kg m^2": 1.0, "g mm^2": 1e-9, "lb in^2": POUND * INCH**2},
 }
 
 
@@ -53,7 +57,8 @@ def _check_quantity(unit: str, quantity: str) -> float:
 
 
 def to_si(value, unit: str, quantity: str | None = None):
-    """Express `value` given in `unit` in SI (m, kg, kg/m, kg/m^3, Hz, Pa, N, N m^2).
+    """Express `value` given in `unit` in SI (m, kg, kg/m, kg/m^3, Hz, Pa, N, N m^2, m^2, m^4,
+    kg m^2).
 
     Parameters
     ----------
