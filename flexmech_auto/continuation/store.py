@@ -73,6 +73,15 @@ def write_curve_outputs(curve: ResonanceCurve, out: Path, request: dict | None =
     write_text_atomic(out / "events.json", json.dumps(doc, indent=2) + "\n")
 
 
+def add_rig(out: Path, rig: dict) -> None:
+    """events.json of `out` with a rig's mapping in its ``rig`` entry
+    (`continuation.rig.rig_block`), rewritten atomically; the rest as it was."""
+    path = Path(out) / "events.json"
+    doc = json.loads(path.read_text())
+    doc["rig"] = rig
+    write_text_atomic(path, json.dumps(doc, indent=2) + "\n")
+
+
 def write_multipliers_csv(curve: ResonanceCurve, path: Path) -> None:
     """``multipliers.csv``: every point's Floquet multipliers (fort.9), one row each:
     index (into curve.csv), k (AUTO's order, 1 = the trivial one), re, im."""

@@ -7,7 +7,7 @@ reports next to the computed one, and the period-doubling cascade of the 1 in cr
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -15,8 +15,9 @@ import numpy as np
 from ..analysis.paper import csv_and_markdown, relative_error
 from ..analysis.resonance import ResonanceCurve
 from ..maps.cascade import compute_cascade
+from ..continuation.rig import model_rig, write_rig
 from ..maps.sweep import run_sweep
-from ..physical import EXPERIMENT_EVENTS, INCH, PAPER_M_PRINTED, PAPER_MU1, paper_experiment_rig
+from ..physical import EXPERIMENT, EXPERIMENT_EVENTS, PAPER_M_PRINTED, PAPER_MU1, paper_experiment_rig, paper_rig
 from ..progress import Say, to_stderr
 from ..runner import AutoInstall
 
@@ -37,24 +38,33 @@ def compute_experiment(out: str | os.PathLike, *, M: float | None = None, rpm_ma
     """The M = 9.2 apparatus of section 4.1.2 in physical units: resonance curves of the
     four crank lengths, and every analytical speed the paper reports next to the computed one.
 
-    R1 = a / L from the crank lengths (physical.paper_experiment_rig); M defaults to the
-    paper's analysis value 9.2 (the masses give 9.237, see physical.PAPER_M_PRINTED);
-    mu1 = 0.085 as the paper pairs with the damping ratio 0.02.  The k-th reported jump
-    of a crank is compared with the k-th fold (LP) along its curve, the k-th reported
-    period doubling with the k-th flip (PD)."""
-    rig = paper_experiment_rig()
+    Each crank is a general rig (`physical.paper_rig`) mapped onto the model's parameters
+    by `continuation.rig.model_rig`: R1 = a / L from the crank length, M set to the
+    paper's analysis value 9.2 (the masses give 9.237, see physical.PAPER_M_PRINTED; `M`
+    sets another), mu1 = 0.085 as the paper pairs with the damping ratio 0.02, F = 0;
+    the mapping goes into each curve's events.json.  The k-th reported jump of a crank
+    is compared with the k-th fold (LP) along its curve, the k-th reported period
+    doubling with the k-th flip (PD)."""
     M = PAPER_M_PRINTED if M is None else M
     out = Path(out)
+    mappings = [model_rig("slider_crank", replace(paper_rig(crank), parameters={"M": M}), install)
+                for crank in EXPERIMENT["crank_lengths_in"]]
+    fixed = {k: v for k, v in mappings[0].parameters.items() if k != "R1"}
+    if any({k: v for k, v in m.parameters.items() if k != "R1"} != fixed for m in mappings):
+        raise ValueError("the experiment's cranks map onto different fixed parameters: " +
+                         "; ".join(str(m.parameters) for m in mappings))
+    rig = mappings[0]
     V_max = rig.V_from_rpm(rpm_max)
-    R1s = list(rig.crank_ratios)
-    curves, cases = run_sweep("slider_crank", {"M": M, "mu1": PAPER_MU1, "F": 0.0}, R1s, 0.1, V_max, out,
+    R1s = [m.parameters["R1"] for m in mappings]
+    curves, cases = run_sweep("slider_crank", fixed, R1s, 0.1, V_max, out,
                               workers=workers, install=install, progress=progress)
     failed = [c for c in cases if c.status == "failed"]
     if failed:
-        raise RuntimeError("experiment cases failed: " + "; ".join(f"R1 = {c.R1:g}: {c.message}" for c in failed))
+        raise RuntimeError("experiment cases failed: " + "; ".join(f"{c.out.name}: {c.message}" for c in failed))
+    for case, mapping in zip(cases, mappings):
+        write_rig(case.out, mapping)
     result = []
-    for crank, R1, curve in zip(rig.crank_lengths, R1s, curves):
-        crank_in = crank / INCH
+    for crank_in, R1, curve in zip(EXPERIMENT["crank_lengths_in"], R1s, curves):
         reported = [e for e in EXPERIMENT_EVENTS if abs(e.crank_length_in - crank_in) < 1e-9]
         rows = []
         for kind in ("LP", "PD"):
@@ -102,16 +112,18 @@ def experiment_cascade(cases: list[ExperimentCase], out: Path, levels: int, inst
     (cascade_1in_rpm.png, the paper's 780 rpm marked) and a paragraph for the table."""
     from ..plotting import plot_cascade
 
-    rig = paper_experiment_rig()
     case = next(c for c in cases if abs(c.crank_length_in - 1.0) < 1e-9)
+    rig = model_rig("slider_crank", paper_rig(1.0), install)       # the 1 in crank as a general rig
     values = {k: v for k, v in case.curve.parameters.items() if k in ("M", "F")}
     values.update(R1=case.R1, mu1=PAPER_MU1)
     lo, hi = (rig.V_from_rpm(r) for r in CASCADE_RPM)
     result = compute_cascade("slider_crank", values, lo, hi, out / "cascade_1in", levels=levels, install=install,
                              workers=workers)
+    write_rig(out / "cascade_1in", rig)
     plot_cascade(result.branches, out / "cascade_1in_rpm.png",
                  f"1 in crank (R1 = {case.R1:.4f}, M = {values['M']:g}): period doubling near 780 rpm",
-                 x_scale=rig.rpm_from_V(1.0), y_scale=rig.deflection(1.0, "in"), xlabel="crank speed [rpm]",
+                 x_scale=rig.rpm_from_V(1.0), y_scale=paper_experiment_rig().deflection(1.0, "in"),
+                 xlabel="crank speed [rpm]",
                  ylabel="mid-span rod deflection [in]", marks=((780.0, "paper: cascade expected near 780 rpm"),))
     lines = [f"Period-doubling cascade of the 1 in crank between {CASCADE_RPM[0]:g} and {CASCADE_RPM[1]:g} rpm "
              f"(`cascade_1in/`, `cascade_1in_rpm.png`); the paper: \"a period-doubling cascade is expected\" "
