@@ -15,7 +15,7 @@ from typing import Sequence
 import numpy as np
 
 from .runner import AutoInstall
-from .runner.build import build_key, publish, run_tool
+from .runner.build import build_key, publish, run_tool, scratch_beside
 
 # getp() lives in AUTO's Fortran library; a FUNC loaded outside AUTO (tests, benchmarks)
 # never calls PVLS, so a stub that returns NaN is enough to link.
@@ -47,7 +47,7 @@ def build_shared_library(
     lib = cache / f"lib{source.stem}.so"
     if lib.is_file():
         return lib
-    tmp = cache.with_name(cache.name + f".tmp{os.getpid()}")
+    tmp = scratch_beside(cache)
     shutil.rmtree(tmp, ignore_errors=True)
     tmp.mkdir(parents=True)
     stub = tmp / "getp_stub.c"

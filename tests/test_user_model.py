@@ -1,5 +1,6 @@
 """A mechanism of the user's own, ``path/to/file.py:function`` (issue 12, part 4): loading,
 the errors a user meets before AUTO runs, and the commands end to end."""
+import hashlib
 import json
 import subprocess
 import sys
@@ -149,6 +150,10 @@ def test_user_model_edited_between_two_calls_of_one_session_is_derived_anew(rock
     rocker_file.write_text(ROCKER.replace('parameter("M2", 0.5', 'parameter("M2", 0.7'))
     second = prepare_model(name, auto_install, cache_dir=tmp_path / "cache")
     assert second.parameters.defaults["M2"] == 0.7 and second.content_hash != first.content_hash
+    # each version's C has a path of its own: deriving the second did not overwrite the
+    # first's file, which a process still building the first would then compile
+    assert first.source != second.source
+    assert hashlib.sha256(first.source.read_bytes()).hexdigest()[:16] == first.content_hash
 
 
 @pytest.mark.auto

@@ -105,13 +105,16 @@ def _derive(entry: CatalogEntry, name: str, cache: Path) -> _Card:
     mechanism = entry.build(**entry.kwargs)
     eom = derive_eom(mechanism)
     text = render_c(eom, entry.spec)
-    src_dir = cache / "src"
+    digest = hashlib.sha256(text.encode()).hexdigest()[:16]
+    # One directory per content: two processes deriving two versions of one model (a
+    # user's file edited between calls) never write the same path, so neither compiles
+    # the other's C under its own layout.
+    src_dir = cache / "src" / digest
     src_dir.mkdir(parents=True, exist_ok=True)
     src = src_dir / f"{name}.c"
     if not src.is_file() or src.read_text() != text:
         write_text_atomic(src, text)
-    return _Card(layout_of(eom), mechanism.parameter_table(), src, hashlib.sha256(text.encode()).hexdigest()[:16],
-                 mechanism.description)
+    return _Card(layout_of(eom), mechanism.parameter_table(), src, digest, mechanism.description)
 
 
 def _read_card(path: Path) -> _Card | None:

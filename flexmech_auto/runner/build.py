@@ -13,6 +13,7 @@ import hashlib
 import os
 import shutil
 import subprocess
+import threading
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Sequence
@@ -79,6 +80,13 @@ def publish(tmp: Path, cache: Path, product: Path) -> Path:
     return product
 
 
+def scratch_beside(cache: Path) -> Path:
+    """A build directory beside `cache` that no other builder uses at the same time (this
+    process and this thread), published into `cache` by `publish`.  (The runner stands
+    alone, so this is not `atomic.private_suffix`, which does the same for files.)"""
+    return cache.with_name(f"{cache.name}.tmp{os.getpid()}-{threading.get_ident()}")
+
+
 def build_executable(
     source: str | os.PathLike,
     install: AutoInstall,
@@ -129,7 +137,7 @@ def build_executable(
         return exe
 
     toolchain.check()
-    tmp = cache.with_name(cache.name + f".tmp{os.getpid()}")
+    tmp = scratch_beside(cache)
     shutil.rmtree(tmp, ignore_errors=True)
     tmp.mkdir(parents=True)
     objects = []
