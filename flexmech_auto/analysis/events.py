@@ -31,6 +31,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from . import stability
+from .hidden import POSITIVE_AXIS, hidden_crossings
 from .resonance import Event, RejectedLabel, ResonanceCurve, Unresolved
 from .stability import LABEL_TOL, Counts
 
@@ -64,7 +65,8 @@ class Change:
 
     kind: ``LP``, ``PD``, ``TR`` (the crossing), ``pair`` for a label whose multiplier is
     on target with no count change around it (`label` is that label), or ``near`` for an
-    orbit with a multiplier close to the circle (`near_kind` says which side)."""
+    orbit with a multiplier close to the circle or a step inside which a crossing can hide
+    (`near_kind` says which side; `why`, for the latter, what says so: `hidden.Hidden.why`)."""
 
     kind: str
     lo: int
@@ -73,6 +75,7 @@ class Change:
     counts_after: Counts | None
     label: Event | None = None
     near_kind: str | None = None
+    why: str | None = None
 
     def bracket(self, run: ResonanceCurve) -> tuple[tuple[float, float], tuple[float, float]]:
         """(V, amplitude) pairs of the two orbits bracketing the change."""
@@ -135,11 +138,14 @@ def _turns_near(run: ResonanceCurve, i: int) -> bool:
     return any(0 < k < len(run.V) - 1 and dv[k - 1] * dv[k] < 0 for k in (i - 1, i, i + 1))
 
 
-def account_run(run: ResonanceCurve, near_misses: bool = True) -> RunAccount:
+def account_run(run: ResonanceCurve, near_misses: bool = True, hidden: bool = True) -> RunAccount:
     """Sort out one AUTO run: its labels (the candidate `run.events` of `resonance_curve`)
     against the crossings its multiplier counts show.  `near_misses` adds the orbits
     whose multiplier comes close to the circle and turns away (`_near_misses`): for a
-    sweep, not for the short re-runs of its changes, whose steps are far smaller."""
+    sweep, not for the short re-runs of its changes, whose steps are far smaller.
+    `hidden` adds the steps inside which the trend of the multipliers says a crossing can
+    hide (`hidden.hidden_crossings`: a complex pair through the real axis, a multiplier
+    dipping through the circle), for sweeps and re-runs alike."""
     counts = run.counts
     open_crossings = []           # [k, kind, direction]: between points k and k + 1
     for k in range(len(run.V) - 1):
@@ -179,6 +185,8 @@ def account_run(run: ResonanceCurve, near_misses: bool = True) -> RunAccount:
     pending = [Change(kind, k, k + 1, counts[k], counts[k + 1]) for k, kind, _ in open_crossings] + pairs
     if near_misses:
         pending += _near_misses(run, counts, events, pending)
+    if hidden:
+        pending += _hidden(run, counts, pending)
     return RunAccount(events, rejected, sorted(pending, key=lambda c: c.lo), reversal)
 
 
@@ -209,6 +217,30 @@ def _near_misses(run: ResonanceCurve, counts, events, pending) -> list[Change]:
         kind = "TR" if abs(near.imag) > stability.REAL_TOL else ("LP" if near.real > 0 else "PD")
         out.append(Change("near", i - 1, i + 1, counts[i - 1], counts[i + 1], near_kind=kind))
         busy.add(i)
+    return out
+
+
+def _hidden(run: ResonanceCurve, counts, pending) -> list[Change]:
+    """The steps of `hidden.hidden_crossings`, each pending as a ``near`` change, steps
+    next to one another (or to a near miss) as one change over them all; none within
+    NEAR_CLEARANCE points of a label of its kind (there the crossing multiplier is near
+    by itself).  A step next to a pending count change is kept: `relocate.group_changes`
+    re-runs the two together."""
+    labelled = [(e.index, _event_kind(e.type)) for e in run.events]
+    steps = [h for h in hidden_crossings(run.V, run.amplitude, run.multipliers, counts)
+             if not any(k == h.kind and min(abs(h.lo - j), abs(h.hi - j)) <= NEAR_CLEARANCE for j, k in labelled)]
+    near = [c for c in pending if c.kind == "near"]
+    out: list[Change] = []
+    for h in steps:
+        if any(c.lo <= h.lo and h.hi <= c.hi for c in near):
+            continue                               # a near miss's re-run covers it
+        if out and h.lo <= out[-1].hi:
+            # one change over both; a possible +1 crossing says so (settle re-sweeps those)
+            first = h if h.why == POSITIVE_AXIS else out[-1]
+            out[-1] = replace(out[-1], hi=h.hi, counts_after=counts[h.hi], near_kind=first.kind if first is h
+                              else out[-1].near_kind, why=first.why)
+            continue
+        out.append(Change("near", h.lo, h.hi, counts[h.lo], counts[h.hi], near_kind=h.kind, why=h.why))
     return out
 
 

@@ -50,7 +50,7 @@ def settle(ctx: RunContext, run: ResonanceCurve, result: RunResult, constants: A
     a reversal chains runs).  `seed` is the solutions file whose label UZ1 is the run's
     starting orbit (a restart before the run's first label).  Without `refine`, every
     pending change is reported unresolved, unrun."""
-    account = account_run(run, near_misses=refine)
+    account = account_run(run, near_misses=refine, hidden=refine)
     if not refine:
         # every count change and every on-target label without one stays unresolved; a
         # multiplier that only comes near the circle claimed nothing

@@ -1,0 +1,148 @@
+"""Crossings of the unit circle that can hide inside one step of a run: the criterion
+that sends a stretch with no count change back to AUTO with smaller steps (issue 19).
+
+Between two orbits of a run with the same multiplier counts (`stability.count`), a
+multiplier may have gone out of the unit circle and back.  The counts cannot show it;
+the trend of the multipliers can.  A complex pair cannot pass through the real axis
+without meeting there and splitting into two real multipliers (a Krein collision); the
+reals separate, their product stays about ``|z|**2``, and one of them may leave through
+-1 (+1) and come back before they meet again.  The whole real interval, and a flip (fold)
+zone inside it, can lie within one step (slider-crank M = 1.5, mu1 = 0.0395, R1 = 0.09, F =
+0.015: a zone 0.613305-0.616725 inside a sweep step of 0.0098 in V).  The eigenvalues
+themselves are no good to follow there (their angle has a square-root singularity at the
+collision), but the characteristic polynomial of the monodromy matrix is smooth in the
+parameters.  Along the run, with t the distance travelled in (V, amplitude), three
+quantities are watched, each >= 0 at orbits of equal counts:
+
+* ``q- = |prod (1 + z)|`` over the non-trivial multipliers: |det(I + M)| on them, zero
+  exactly where a multiplier is -1 (a flip);
+* ``q+ = |prod (1 - z)|``: zero where one is +1 (a fold or branch point; a complex pair
+  passing +1 is a resonance V = r_k / n of a mode, whose loop a step can jump);
+* ``||z| - 1|`` of the complex multiplier nearest the circle (a torus).
+
+The step from orbit i to i + 1 hides a zero of such a quantity q when the parabola
+through q at the orbits around it (i - 1 .. i + 2, least squares; three orbits at an end
+of the run) has its vertex inside the step and its minimum there below DEPTH times the
+parabola's own rise over one step (a dt**2): a zero, or a minimum too shallow for the
+step to tell from one.  Near a collision q is a parabola in the detuning (the
+multipliers of a weakly excited mode: q- = (1 - rho)**2 + rho (delta**2 - eps**2), a
+zone where eps > (1 - rho) / sqrt(rho)), so a zone of width w is a minimum of -a (w /
+dt)**2 / 4: DEPTH = 0.05 flags every zone, and every passage of a pair through the axis
+whose minimum is within 5 % of the step's scale.  Smaller steps settle it: the margin
+shrinks with dt**2 and a minimum that is not below zero stops being flagged.  A step
+where a complex pair turns by more than MAX_TURN (radians) is aliased (the pair goes
+round faster than the run samples it, at low V) and is not judged: no verdict there.
+
+Pure functions of a run's arrays: no AUTO, no files.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import stability
+
+# Multipliers smaller than this are no candidates (the oscillator's radial one, 3.5e-6).
+TINY = 1e-3
+# A step hides a zero when the parabola's minimum inside it lies below this times its rise
+# over one step (module docstring).
+DEPTH = 0.05
+# A complex pair that turns by more than this per step (radians) is not sampled finely
+# enough: no verdict on that step.
+MAX_TURN = 1.5
+# What `Hidden.why` says of each kind of step (settle re-sweeps a passage through +1: a
+# resonance V = r_k / n whose loop the step may have jumped).
+NEGATIVE_AXIS = "a multiplier can reach -1 within the step (the trend of |prod (1 + z)|)"
+POSITIVE_AXIS = "a multiplier can reach +1 within the step (the trend of |prod (1 - z)|)"
+DIP = "a complex pair can leave the unit circle within the step (the trend of ||z| - 1|)"
+
+
+@dataclass(frozen=True)
+class Hidden:
+    """A step of a run (orbits `lo` and `lo` + 1) inside which a crossing can hide: `kind`
+    the event it would be (``PD``, ``LP``, ``TR``), `why` which quantity says so."""
+
+    lo: int
+    kind: str
+    why: str
+
+    @property
+    def hi(self) -> int:
+        return self.lo + 1
+
+
+def through_zero(t: np.ndarray, q: list, i: int) -> bool:
+    """Whether q (>= 0 where known, None where not) can pass through 0 between samples i
+    and i + 1 at positions t: the parabola through the samples i - 1 .. i + 2 has its
+    vertex inside the step and its minimum there below DEPTH a dt**2 (module docstring)."""
+    idx = [j for j in range(i - 1, i + 3) if 0 <= j < len(q) and q[j] is not None]
+    if q[i] is None or q[i + 1] is None or len(idx) < 3 or not t[i + 1] > t[i]:
+        return False
+    dt = t[i + 1] - t[i]
+    x = (t[idx] - t[i]) / dt                       # the step is 0 .. 1
+    if len(set(np.round(x, 12))) < 3:
+        return False
+    a, b, c = np.polyfit(x, np.asarray([q[j] for j in idx], float), 2)
+    if not a > 0:
+        return False
+    vertex = -b / (2 * a)
+    return bool(0.0 < vertex < 1.0 and c - b * b / (4 * a) < DEPTH * a)
+
+
+def _candidates(multipliers) -> np.ndarray | None:
+    if multipliers is None:
+        return None
+    z = stability.nontrivial(multipliers)
+    return z[np.abs(z) > TINY]
+
+
+def watched(multipliers) -> tuple[float, float, float | None] | None:
+    """(q-, q+, the complex pairs' ||z| - 1|) of one orbit (module docstring); None
+    without multipliers, the third None without a complex pair."""
+    z = _candidates(multipliers)
+    if z is None or z.size == 0:
+        return None
+    pairs = z[np.abs(z.imag) > stability.REAL_TOL]
+    return (float(abs(np.prod(1 + z))), float(abs(np.prod(1 - z))),
+            float(np.min(np.abs(np.abs(pairs) - 1.0))) if pairs.size else None)
+
+
+def _turn(a, b) -> float:
+    """The largest angle by which a complex pair of orbit a turns to its nearest one of
+    orbit b (0 without pairs)."""
+    za, zb = _candidates(a), _candidates(b)
+    if za is None or zb is None:
+        return 0.0
+    ua, ub = za[za.imag > stability.REAL_TOL], zb[zb.imag > stability.REAL_TOL]
+    if ua.size == 0 or ub.size == 0:
+        return 0.0
+    return float(max(abs(np.angle(ub[int(np.argmin(np.abs(ub - z)))] / z)) for z in ua))
+
+
+def hidden_crossings(V, amplitude, multipliers, counts) -> list[Hidden]:
+    """Every step of a run (arrays in run order; `counts` from `stability.count`, None
+    where AUTO wrote no multipliers) with the same counts at both ends inside which a
+    crossing of the unit circle can hide (module docstring).  A step that can hide a +1
+    crossing says so first (settle re-sweeps those), then -1, then a torus."""
+    V, amplitude = np.asarray(V, float), np.asarray(amplitude, float)
+    n = len(V)
+    if n < 2:
+        return []
+    t = np.r_[0.0, np.cumsum(np.hypot(np.diff(V), np.diff(amplitude)))]
+    w = [watched(m) for m in multipliers]
+    series = {kind: [None if x is None else x[k] for x in w] for k, kind in ((1, "LP"), (0, "PD"), (2, "TR"))}
+    why = {"LP": POSITIVE_AXIS, "PD": NEGATIVE_AXIS, "TR": DIP}
+    out = []
+    for i in range(n - 1):
+        if counts[i] is None or counts[i] != counts[i + 1]:
+            continue                              # a count change is pending on its own
+        window = range(max(i - 1, 0), min(i + 2, n - 1))
+        if max(_turn(multipliers[k], multipliers[k + 1]) for k in window) > MAX_TURN:
+            continue                              # aliased: no verdict
+        for kind, q in series.items():
+            if through_zero(t, q, i):
+                out.append(Hidden(i, kind, why[kind]))
+                break
+    return out

@@ -1,0 +1,36 @@
+"""Flip zones narrower than one sweep step, found (issue 19, item 2): the issue's public
+reproducer.
+
+The slider-crank M = 1.5, mu1 = 0.0395, R1 = 0.09, F = 0.015 has a flip zone 0.613305 -
+0.6167255 on its main branch (Newton shooting on the crank-turn map with scipy monodromy
+matrices of the same FUNC, tests/shooting.py; the other multiplier -0.787 at each end).
+The sweep from V = 0.1 steps over it, from V = 0.610630 to 0.620382: the physical pair,
+complex (-0.85 +- 0.24i) one orbit before, is real at both (-0.963 and -0.817, then
+-0.930 and -0.848), no multiplier within 0.03 of -1, no label, no count change, so the
+near-miss check (5e-3) does not fire.  |prod (1 + z)|, smooth along the branch, falls
+0.233, 0.081, 0.0067 and rises 0.0107, 0.092 (`analysis.hidden`): the parabola through
+the step has its minimum below zero, the step is re-run with smaller steps, and the
+re-run locates both flips.
+"""
+import pytest
+
+from flexmech_auto.analysis.stability import Counts
+from flexmech_auto.continuation.curve import compute_curve
+
+pytestmark = pytest.mark.auto
+
+REPRODUCER = {"M": 1.5, "mu1": 0.0395, "R1": 0.09, "F": 0.015}
+SHOOTING_FLIPS = (0.613305, 0.6167255)      # Newton shooting, scipy monodromy (tests/shooting.py), to 1e-7
+FLIP_TOL = 2e-5
+
+
+def test_slider_crank_light_slider_flip_zone_inside_one_sweep_step_is_found(auto_install, tmp_path):
+    curve = compute_curve("slider_crank", REPRODUCER, 0.1, 1.35, tmp_path, install=auto_install, progress=None)
+    flips = sorted((e for e in curve.events_of("PD") if 0.55 < e.V < 0.68), key=lambda e: e.V)
+    assert [round(e.V, 4) for e in flips] == [round(v, 4) for v in SHOOTING_FLIPS], [e.V for e in flips]
+    for e, v in zip(flips, SHOOTING_FLIPS):
+        assert abs(e.V - v) <= FLIP_TOL and e.check_distance <= 1e-2
+    # out through -1, then back in
+    assert [(e.counts_before, e.counts_after) for e in flips] == [(Counts(0, 0, 0), Counts(0, 1, 0)),
+                                                                  (Counts(0, 1, 0), Counts(0, 0, 0))]
+    assert curve.unresolved == []
