@@ -18,9 +18,12 @@ __version__ = "0.1.0"
 from .fortfiles import (ParseError, read_constants, read_fort7, read_fort8, read_fort9,  # noqa: E402
                         solution_by_label, write_constants)
 from .runner import AutoInstall, RunResult, build_executable, run_auto  # noqa: E402
-from .physical import SliderCrankRig, paper_experiment_rig  # noqa: E402
+from .physical import Rig, SliderCrankRig, load_rig, paper_experiment_rig, paper_rig  # noqa: E402
 from .api import BoundaryMap, CascadeMap, Curve, boundaries, cascade, curve, load_curve, simulate  # noqa: E402
+from .continuation.rig import model_rig  # noqa: E402
+from .studies.safe_speeds import safe_speeds  # noqa: E402
 
 __all__ = ["AutoInstall", "BoundaryMap", "CascadeMap", "Curve", "cascade", "ParseError", "RunResult", "SliderCrankRig", "boundaries",
            "build_executable", "curve", "load_curve", "paper_experiment_rig", "read_constants", "read_fort7",
-           "read_fort8", "read_fort9", "run_auto", "simulate", "solution_by_label", "write_constants", "__version__"]
+           "read_fort8", "read_fort9", "run_auto", "simulate", "solution_by_label", "write_constants", "__version__",
+           "Rig", "load_rig", "paper_rig", "model_rig", "safe_speeds"]

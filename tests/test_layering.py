@@ -28,7 +28,7 @@ LAYERS = [
     ("model files", ("generate",)),
     ("maps and cascades", ("maps",)),
     ("time domain", ("simulation",)),
-    ("figures", ("plotting", "plotting_study", "plotting_time")),
+    ("figures", ("plotting", "plotting_study", "plotting_time", "plotting_rig")),
     ("studies", ("studies",)),
     ("API", ("api", "__init__")),
     ("CLI", ("cli", "__main__")),
