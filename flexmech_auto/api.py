@@ -32,7 +32,7 @@ from .analysis.boundaries import BoundaryPoint, Locus
 from .analysis.resonance import Event, RejectedLabel, ResonanceCurve, Unresolved
 from .analysis.zones import Band, map_bands
 from .catalog import catalog_entry, model_name
-from .continuation import store
+from .continuation import rig as rigs, store
 from .continuation.curve import DEFAULT_AMP_MAX, compute_curve
 from .maps.boundaries import (DEFAULT_BOUNDARY_SEEDS, Boundaries, compute_boundaries, crank_length_grid,
                               seed_crank_lengths)
@@ -179,6 +179,7 @@ def _in(out, prefix: str):
     return Path(tmp.name), tmp
 
 
+@rigs.with_rig()
 def curve(model: str, *, V_min: float = 0.1, V_max: float = 1.35, amp_max: float = DEFAULT_AMP_MAX,
           out: str | os.PathLike | None = None, modes: int | None = None, kinematics: str | None = None,
           progress: Progress = None,
@@ -234,6 +235,7 @@ def load_curve(out: str | os.PathLike) -> Curve:
     return Curve(store.load_curve(out), Path(out))
 
 
+@rigs.with_rig(mapped=True)
 def boundaries(model: str, *, R1: tuple[float, float] = (0.01, 0.25), V_min: float = 0.2, V_max: float = 1.4,
                seeds: int = DEFAULT_BOUNDARY_SEEDS, seed_R1: Sequence[float] | None = None,
                sweep: float | None = None, fill: bool = True, amp_max: float = DEFAULT_AMP_MAX,
@@ -344,6 +346,7 @@ class CascadeMap:
         return ax
 
 
+@rigs.with_rig()
 def cascade(model: str, *, V_min: float = 0.1, V_max: float = 1.35, levels: int = 3,
             amp_max: float = DEFAULT_AMP_MAX, out: str | os.PathLike | None = None, modes: int | None = None,
             kinematics: str | None = None,
@@ -370,6 +373,7 @@ def cascade(model: str, *, V_min: float = 0.1, V_max: float = 1.35, levels: int 
     return CascadeMap(branches, result.sequences, result.links, None if tmp is not None else where)
 
 
+@rigs.with_rig("list")
 def simulate(model: str, *, V, turns: int = 300, transient: int = 100, directions=("up", "down"),
              modes: int | None = None, kinematics: str | None = None, workers: int | None = None, curves=None,
              overlay: bool = True, out: str | os.PathLike | None = None,

@@ -11,6 +11,7 @@ import pytest
 
 import flexmech_auto as fm
 from flexmech_auto.analysis.safe_speeds import safe_speeds
+from flexmech_auto.cli import main
 
 pytestmark = pytest.mark.auto
 
@@ -88,3 +89,15 @@ def test_r1_004_safe_speeds_agree_with_the_simulated_sweeps_up_and_down(curves, 
     doc = json.loads((tmp_path / "safe_speeds.json").read_text())
     assert doc["simulated"]["up"]["agrees"] and (tmp_path / "safe_speeds.png").stat().st_size > 0
 
+
+
+def test_cli_safe_speeds_of_a_curve_directory(curves, capsys, tmp_path):
+    c = curves[0.08]
+    assert main(["safe-speeds", "-", "--curve", str(c.out), "--out", str(tmp_path)]) == 0
+    printed = capsys.readouterr().out
+    assert "## Where a stable period-1 orbit exists" in printed and "## Hysteresis" in printed
+    doc = json.loads((tmp_path / "safe_speeds.json").read_text())
+    result = safe_speeds(c.data)
+    assert [(s["low"]["V"], s["high"]["V"]) for s in doc["safe"]] == [(s.V_low, s.V_high) for s in result.safe]
+    assert main(["safe-speeds", "slider_crank", "--curve", str(c.out), "--out", str(tmp_path)]) == 2
+    assert "give MODEL (its curve is computed) or --curve DIR" in capsys.readouterr().err

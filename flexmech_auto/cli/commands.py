@@ -12,6 +12,7 @@ from pathlib import Path
 from .. import __version__
 from ..progress import to_stderr
 from ..runner import AutoInstall
+from .rig import mapping_of, plot_curve, speed_options
 
 
 def parse_sets(items: list[str]) -> dict[str, float]:
@@ -95,16 +96,16 @@ def curve_command(args: argparse.Namespace) -> int:
     values = parse_sets(args.set)
     out = Path(args.out)
     plotting = plotting_ahead()
-    result = compute(args.model, V_min=args.V_min, V_max=args.V_max, amp_max=args.amp_max, out=out, modes=args.modes,
+    result = compute(args.model, **speed_options(args), amp_max=args.amp_max, out=out, modes=args.modes,
                      kinematics=args.kinematics, progress=True, auto_dir=args.auto_dir, **values)
     curve = result.data
     plotting.join()
-    from ..plotting import plot_resonance_curves
-
     title = f"{curve.model}: " + ", ".join(f"{k} = {v:g}" for k, v in curve.parameters.items() if k != "V")
-    plot_resonance_curves([curve], out / "curve.png", title)
+    plot_curve(curve, out, title)
+    rig = mapping_of(args)
     for e in curve.events:
-        print(f"{e.type:3s} V = {e.V:.6f}  amplitude = {e.amplitude:.5f}  ({e.source})")
+        print(f"{e.type:3s} V = {e.V:.6f}  amplitude = {e.amplitude:.5f}  ({e.source})" + ("" if rig is None else
+              f"  {float(rig.rpm_from_V(e.V)):.1f} rpm, {float(rig.deflection_mm(e.amplitude)):.3g} mm"))
     if curve.rejected:
         print(f"{len(curve.rejected)} AUTO labels or count changes rejected by the multipliers (events.json: rejected)")
     _warn_unresolved(curve)
@@ -156,7 +157,7 @@ def boundaries_command(args: argparse.Namespace) -> int:
         raise ValueError(f"--sweep takes a step > 0, got {args.sweep}")
     out = Path(args.out)
     plotting = plotting_ahead()
-    result = compute(args.model, R1=(lo, hi), V_min=args.V_min, V_max=args.V_max, seeds=args.seeds, seed_R1=seed_R1,
+    result = compute(args.model, R1=(lo, hi), **speed_options(args), seeds=args.seeds, seed_R1=seed_R1,
                      sweep=args.sweep, amp_max=args.amp_max, out=out, modes=args.modes, kinematics=args.kinematics, workers=args.workers,
                      scheduler=args.scheduler, progress=True, auto_dir=args.auto_dir, **values)
     plotting.join()
@@ -166,6 +167,11 @@ def boundaries_command(args: argparse.Namespace) -> int:
         "" if args.kinematics is None else f", {args.kinematics} kinematics")
     title = f"{name}: instability zones, " + ", ".join(f"{k} = {v:g}" for k, v in values.items())
     plot_boundaries(result.result, result.bands, out / "boundaries.png", title, label_R1=args.label_R1)
+    rig = mapping_of(args, free=(result.parameter if hasattr(result, "parameter") else "R1",))
+    if rig is not None:          # the same map with the crank speed in rpm as a second axis
+        from ..plotting_rig import plot_boundaries_physical
+
+        plot_boundaries_physical(result.result, result.bands, out / "boundaries.png", title, rig)
     for c in result.curves:
         _warn_unresolved(c.data, f" R1 = {c.parameters.get('R1', float('nan')):g}:")
     failed = [c for c in result.result.cases if c.status == "failed"]
@@ -189,13 +195,19 @@ def cascade_command(args: argparse.Namespace) -> int:
     values = parse_sets(args.set)
     out = Path(args.out)
     plotting = plotting_ahead()
-    result = compute(args.model, V_min=args.V_min, V_max=args.V_max, levels=args.levels, amp_max=args.amp_max,
+    result = compute(args.model, **speed_options(args), levels=args.levels, amp_max=args.amp_max,
                      out=out, modes=args.modes, kinematics=args.kinematics, progress=True, auto_dir=args.auto_dir, **values)
     plotting.join()
     from ..plotting import plot_cascade
 
     title = f"{args.model}: period-doubling cascade, " + ", ".join(f"{k} = {v:g}" for k, v in values.items())
-    plot_cascade(result.branches, out / "cascade.png", title)
+    rig = mapping_of(args)
+    if rig is None:
+        plot_cascade(result.branches, out / "cascade.png", title)
+    else:
+        from ..plotting_rig import plot_cascade_physical
+
+        plot_cascade_physical(result.branches, out / "cascade.png", title, rig)
     for b in result.branches:
         origin = "" if b.origin is None else f" from the flip at V = {b.origin.V:.6f} of branch {b.parent}"
         print(f"branch {b.number}: period {b.period}{origin}; " + (", ".join(
@@ -215,7 +227,7 @@ def cascade_command(args: argparse.Namespace) -> int:
 MAX_SPEEDS = 100_000
 
 
-def _parse_speeds(text: str) -> list[float]:
+def _parse_speeds(text: str, option: str = "--V") -> list[float]:
     """``a:b:step`` -> a, a + step, ... up to b (b included when on the grid); ``a,b,c`` -> those."""
     try:
         if ":" in text:
@@ -226,12 +238,12 @@ def _parse_speeds(text: str) -> list[float]:
                 raise ValueError
             return speeds
     except ValueError:
-        raise ValueError(f"--V takes a:b:step (e.g. 0.30:0.40:0.0005) or speeds a,b,c > 0; got {text!r}") from None
+        raise ValueError(f"{option} takes a:b:step (e.g. 0.30:0.40:0.0005) or speeds a,b,c > 0; got {text!r}") from None
     if not (0 < a < b < float("inf") and step > 0):
-        raise ValueError(f"--V a:b:step needs 0 < a < b and step > 0; got {text!r}")
+        raise ValueError(f"{option} a:b:step needs 0 < a < b and step > 0; got {text!r}")
     n = int((b - a) / step + 1e-9)
     if n + 1 > MAX_SPEEDS:
-        raise ValueError(f"--V a:b:step gives {n + 1} speeds, more than {MAX_SPEEDS}: take a larger step; "
+        raise ValueError(f"{option} a:b:step gives {n + 1} speeds, more than {MAX_SPEEDS}: take a larger step; "
                          f"got {text!r}")
     return [round(a + k * step, 12) for k in range(n + 1)]
 
@@ -246,18 +258,28 @@ def simulate_command(args: argparse.Namespace) -> int:
     if "V" in values:       # fm.simulate's own V: the speeds
         raise ValueError("V is the crank speed the simulation sweeps: give its values with --V a:b:step or "
                          "--V a,b,c, not --set V=...")
-    speeds = _parse_speeds(args.V)
+    if args.V is None and args.rpm is None:
+        raise ValueError("--V takes the crank speeds, a:b:step (e.g. 0.30:0.40:0.0005) or a,b,c; with --rig, "
+                         "--rpm a:b:step gives them in rev/min")
+    speeds = {} if args.V is None else {"V": _parse_speeds(args.V)}
     out = Path(args.out)
     directions = ("up", "down") if args.direction == "both" else (args.direction,)
     plotting = plotting_ahead()
-    sim = simulate(args.model, V=speeds, turns=args.turns, transient=args.transient, directions=directions,
+    sim = simulate(args.model, **speeds, **speed_options(args, "list", _parse_speeds),
+                   turns=args.turns, transient=args.transient, directions=directions,
                    modes=args.modes, kinematics=args.kinematics,
                    workers=args.workers, curves=args.curve, overlay=not args.no_auto, out=out, progress=True,
                    auto_dir=args.auto_dir, **values)
     plotting.join()
     from ..plotting_time import plot_bifurcation
 
-    plot_bifurcation(sim, out / "bifurcation.png")
+    rig = mapping_of(args)
+    if rig is None:
+        plot_bifurcation(sim, out / "bifurcation.png")
+    else:
+        from ..plotting_rig import plot_bifurcation_physical
+
+        plot_bifurcation_physical(sim, out / "bifurcation.png", rig)
     for d, sw in sim.sweeps.items():
         for a, b in jumps(sw):
             print(f"{d:4s} jump between V = {a:.6g} and {b:.6g}")

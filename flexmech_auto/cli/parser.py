@@ -24,6 +24,8 @@ import argparse
 
 from .. import __version__
 from . import commands
+from .rig import add_rig_arguments
+from .safe_speeds import add_safe_speeds_parser
 
 
 def _study_arguments(p: argparse.ArgumentParser, V_min: float, V_max: float, what: str) -> None:
@@ -40,6 +42,7 @@ def _study_arguments(p: argparse.ArgumentParser, V_min: float, V_max: float, wha
     p.add_argument("--kinematics", choices=("simplified", "exact"), default=None,
                    help="exact: keep the foreshortening velocity of the flexible links in the kinetic energy "
                         "(default: the model's own; the paper's is simplified)")
+    add_rig_arguments(p)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -93,7 +96,7 @@ def build_parser() -> argparse.ArgumentParser:
                        "sweep up and down, over AUTO's orbits (bifurcation.png)")
     p.add_argument("model")
     p.add_argument("--set", action="append", metavar="NAME=VALUE", help="a model parameter (repeatable)")
-    p.add_argument("--V", required=True, metavar="A:B:STEP", help="crank speeds, a:b:step or a,b,c")
+    p.add_argument("--V", default=None, metavar="A:B:STEP", help="crank speeds, a:b:step or a,b,c (or --rpm with --rig)")
     p.add_argument("--turns", type=int, default=300, help="crank turns per speed (default 300)")
     p.add_argument("--transient", type=int, default=100, help="of which dropped before recording (default 100)")
     p.add_argument("--direction", choices=("both", "up", "down"), default="both",
@@ -106,6 +109,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--modes", type=int, default=None, metavar="N", help="bending modes on each flexible link")
     p.add_argument("--kinematics", choices=("simplified", "exact"), default=None,
                    help="exact: keep the foreshortening velocity in the kinetic energy")
+    add_rig_arguments(p, "list")
     p.add_argument("--out", required=True, help="the simulation's directory (created)")
     p.set_defaults(func=commands.simulate_command)
 
@@ -115,6 +119,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--levels", type=int, default=3, help="down to period 2^levels (default 3: period 8)")
     p.add_argument("--out", required=True, help="the cascade's directory (created)")
     p.set_defaults(func=commands.cascade_command)
+
+    add_safe_speeds_parser(sub, _study_arguments)
 
     p = sub.add_parser("experiment", help="the M = 9.2 apparatus of sec. 4.1.2 in rpm and inches (paper Fig. 6)")
     p.add_argument("--out", default="results/experiment")

@@ -100,9 +100,8 @@ def report_text(result: SafeSpeeds, mapping=None, checks: dict | None = None) ->
                                                   or "nowhere on the computed range") + ".", "", "## The orbits"]
     for o in result.orbits:
         lines.append(f"- orbit {o.number}: {s(o.V_low)} to {s(o.V_high)}, amplitude "
-                     f"{_amp(o.amplitude_min, mapping)} to {_amp(o.amplitude_max, mapping)}; bounded by a "
-                     f"{END_MEANING.get(o.low.kind, o.low.kind)} below and a {END_MEANING.get(o.high.kind, o.high.kind)}"
-                     " above")
+                     f"{_amp(o.amplitude_min, mapping)} to {_amp(o.amplitude_max, mapping)}; below: "
+                     f"{END_MEANING.get(o.low.kind, o.low.kind)}, above: {END_MEANING.get(o.high.kind, o.high.kind)}")
     lines += ["", "## Jumps and flips"] + [f"- {_transition(t, s, mapping)}" for t in result.transitions] \
         or ["- none"]
     lines += ["", "## Hysteresis"]
