@@ -22,3 +22,16 @@ def test_mechanisms_names_load_on_first_use():
     assert isinstance(slider_crank(), Mechanism)
     assert parts.Crank is mechanisms.Crank
     assert set(mechanisms.__all__) <= set(dir(mechanisms))
+
+
+def test_a_family_name_gives_its_function_also_after_its_module_is_imported():
+    # the catalog imports flexmech_auto.mechanisms.four_bar by its factory path; the
+    # import system then sets the package's attribute four_bar to that module
+    code = ("import importlib\n"
+            "importlib.import_module('flexmech_auto.mechanisms.four_bar')\n"
+            "import flexmech_auto.mechanisms.slider_crank\n"
+            "from flexmech_auto.mechanisms import four_bar, slider_crank\n"
+            "import flexmech_auto.mechanisms as m\n"
+            "print(callable(four_bar) and callable(slider_crank) and four_bar.__name__, type(m.slider_crank).__name__)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.split() == ["four_bar", "function"]
