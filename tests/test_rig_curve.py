@@ -77,3 +77,32 @@ def test_cli_curve_with_a_rig_and_rpm(runs, auto_install, capsys):
     assert [(e.type, e.V) for e in back.events] == [(e.type, e.V) for e in physical.events]
     assert main(["curve", "four_bar", "--rpm", "100:200", "--out", str(out / "bad")]) == 2
     assert "--rpm gives crank speeds in rev/min, which need --rig FILE" in capsys.readouterr().err
+
+
+def test_paper_rig_cascade_in_rpm_keeps_the_experiments_flips(auto_install, tmp_path):
+    # studies/experiment.py's cascade of the 1 in crank through the general rig: the flips
+    # the tutorial quotes (793.6 and 833.8 rpm of the period-1 orbit, 813.0 of the
+    # period-2 one born at 833.8), to the 0.05 rpm of their printed digits.
+    c = fm.cascade("slider_crank", rig=fm.paper_rig(1.0), rpm=(780.0, 860.0), levels=1, out=tmp_path / "c",
+                   auto_dir=auto_install.root)
+    rig = fm.model_rig("slider_crank", fm.paper_rig(1.0))
+    flips = sorted((b.period, round(float(rig.rpm_from_V(e.V)), 1)) for b in c.branches for e in b.curve.events
+                   if e.type == "PD")
+    assert [p for p, _ in flips][:2] == [1, 1]
+    assert [r for _, r in flips][:2] == pytest.approx([793.6, 833.8], abs=0.05)
+    assert any(p == 2 and abs(r - 813.0) <= 0.05 for p, r in flips), flips
+    assert json.loads((tmp_path / "c" / "events.json").read_text())["rig"]["rpm_per_V"] == pytest.approx(2280.0,
+                                                                                                         rel=1e-12)
+
+
+def test_boundaries_with_a_rig_take_r1_from_their_range(auto_install, tmp_path):
+    b = fm.boundaries("slider_crank", rig=fm.paper_rig(0.5), R1=(0.03, 0.06), seeds=1, rpm=(900.0, 1300.0),
+                      out=tmp_path / "b", workers=1, auto_dir=auto_install.root)
+    assert b.seeds == (0.045,)
+    for curve in b.curves:          # the seed and the curves added between the loci's crossings
+        assert {k: v for k, v in curve.parameters.items() if k != "R1"} == {"M": 9.2, "mu1": 0.085, "F": 0.0}
+        assert 0.03 <= curve.parameters["R1"] <= 0.06
+    header = (tmp_path / "b" / "loci.csv").read_text().splitlines()[0].split(",")
+    assert header.index("rpm") == header.index("V") + 1 and b.loci
+    doc = json.loads(next((tmp_path / "b").glob("*/events.json")).read_text())
+    assert any("crank.length not used: R1 is the map's range" in n for n in doc["rig"]["notes"])

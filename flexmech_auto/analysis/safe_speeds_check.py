@@ -33,7 +33,10 @@ class DirectionCheck:
     `outside` (simulated period-1 where no stable orbit exists), `off` (not period-1
     where the sweep is determined on an orbit), each (speed, simulated period, -1 for a
     failed integration); the jumps of the determined sweep and whether the simulation
-    shows each (speed, found); `undetermined` (speed, candidates, simulated period)."""
+    shows each (speed, found); `undetermined` (speed, candidates, simulated period);
+    `flips` each flip or torus the determined sweep meets with the simulated period at the
+    first speed judged past it (2, 4, ...: period doubled; 0: none found, chaotic or
+    quasi-periodic; 1: the motion went to a coexisting period-1 orbit)."""
 
     direction: str
     judged: int
@@ -42,6 +45,7 @@ class DirectionCheck:
     off: tuple
     jumps: tuple
     undetermined: tuple
+    flips: tuple = ()
 
     @property
     def agrees(self) -> bool:
@@ -75,8 +79,15 @@ def check_direction(result: SafeSpeeds, direction: str, V, period, status, jumps
             off.append((v, simulated))
         elif not st.determined:
             undetermined.append((v, st.candidates, simulated))
-    found = []
-    for t in (result.up if direction == "up" else result.down):
+    found, flips = [], []
+    up = direction == "up"
+    for t in (result.up if up else result.down):
         if t.kind == "jump" and t.to_orbit is not None:
             found.append((t.V, any(min(a, b) - margin <= t.V <= max(a, b) + margin for a, b in jumps)))
-    return DirectionCheck(direction, judged, skipped, tuple(outside), tuple(off), tuple(found), tuple(undetermined))
+        elif t.kind in ("flip", "torus"):
+            past = [(float(v), int(p) if int(s) == 0 else -1) for v, p, s in zip(V, period, status)
+                    if (v > t.V + margin if up else v < t.V - margin)]
+            if past:
+                flips.append((t.V, past[0][1]))
+    return DirectionCheck(direction, judged, skipped, tuple(outside), tuple(off), tuple(found), tuple(undetermined),
+                          tuple(flips))

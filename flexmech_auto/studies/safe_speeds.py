@@ -60,7 +60,7 @@ def _amp(a, mapping=None) -> str:
     return "?" if a is None else f"{a:.4f}" if mapping is None else f"{float(mapping.deflection_mm(a)):.3g} mm"
 
 
-def _transition(t, s, mapping) -> str:
+def _transition(t, s, mapping, why: str = "") -> str:
     if t.kind == "jump":
         to = f"to orbit {t.to_orbit} ({_amp(t.amplitude_from, mapping)} -> {_amp(t.amplitude_to, mapping)})" \
             if t.to_orbit is not None else "off the computed orbits (no stable orbit continues there)"
@@ -70,7 +70,7 @@ def _transition(t, s, mapping) -> str:
         return (f"{t.kind} at {s(t.V)} going {t.direction}: orbit {t.from_orbit} loses stability, the motion turns "
                 f"{what}" + (f"; stable orbit(s) {', '.join(map(str, t.coexisting))} beside it" if t.coexisting
                              else ""))
-    return f"orbit {t.from_orbit} ends at {s(t.V)} going {t.direction} (not at a located event)"
+    return f"orbit {t.from_orbit} ends at {s(t.V)} going {t.direction}: {why or 'not at a located event'}"
 
 
 def _step(st, s) -> str:
@@ -102,8 +102,10 @@ def report_text(result: SafeSpeeds, mapping=None, checks: dict | None = None) ->
         lines.append(f"- orbit {o.number}: {s(o.V_low)} to {s(o.V_high)}, amplitude "
                      f"{_amp(o.amplitude_min, mapping)} to {_amp(o.amplitude_max, mapping)}; below: "
                      f"{END_MEANING.get(o.low.kind, o.low.kind)}, above: {END_MEANING.get(o.high.kind, o.high.kind)}")
-    lines += ["", "## Jumps and flips"] + [f"- {_transition(t, s, mapping)}" for t in result.transitions] \
-        or ["- none"]
+    why = lambda t: END_MEANING.get((result.orbit(t.from_orbit).high if t.direction == "up" else
+                                     result.orbit(t.from_orbit).low).kind, "")
+    lines += ["", "## Jumps and flips"] + ([f"- {_transition(t, s, mapping, why(t))}" for t in result.transitions]
+                                           or ["- none"])
     lines += ["", "## Hysteresis"]
     lines += [f"- {s(h.V_low)} to {s(h.V_high)}: going up on orbit {h.orbits[0]} until its jump to orbit "
               f"{h.orbits[1]} at {s(h.V_high)}; going down on orbit {h.orbits[1]} until its jump back at "
@@ -119,6 +121,9 @@ def report_text(result: SafeSpeeds, mapping=None, checks: dict | None = None) ->
         lines += [f"- simulated period {p if p >= 0 else '(failed)'} at {s(v)}, where the sweep is on an orbit"
                   for v, p in c.off[:8]]
         lines += [f"- the jump at {s(V)}: " + ("seen" if ok else "NOT seen") + " in the simulation" for V, ok in c.jumps]
+        lines += [f"- past the flip at {s(V)}: " + ("chaotic or quasi-periodic motion (no period up to the "
+                                                     "simulation's largest)" if p == 0 else "no bounded motion" if p < 0
+                                                     else f"period-{p} motion") for V, p in c.flips]
         if c.undetermined:
             on = [v for v, _, p in c.undetermined if p == 1]
             lines.append(f"- where the curve leaves it open ({len(c.undetermined)} speeds), the motion is period-1 "
@@ -151,7 +156,8 @@ def to_json(result: SafeSpeeds, mapping=None, checks: dict | None = None) -> dic
                    for d, steps in result.paths.items()},
         "simulated": {d: {"judged": c.judged, "skipped": c.skipped, "outside": [list(x) for x in c.outside],
                           "off": [list(x) for x in c.off], "jumps": [list(j) for j in c.jumps],
-                          "undetermined": [[v, list(k), p] for v, k, p in c.undetermined], "agrees": c.agrees}
+                          "undetermined": [[v, list(k), p] for v, k, p in c.undetermined],
+                          "flips": [list(f) for f in c.flips], "agrees": c.agrees}
                       for d, c in (checks or {}).items()},
     }
 
