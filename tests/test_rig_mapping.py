@@ -185,3 +185,20 @@ def test_damping_ratio_per_mode_is_matched_on_the_reference_mode_and_the_rest_re
     assert any(n.startswith("phi mode 2: damping ratio 0.005 at 1000 rpm, not the rig's 0.02") for n in m.notes)
     assert m.parameters["mu1"] == pytest.approx(2 * 0.02 / (1000.0 / 2280.0), rel=1e-12)
     assert isinstance(Rig.from_dict(m.rig.to_dict()), Rig) and np.isfinite(m.first_frequency)
+
+
+def test_a_users_mechanism_maps_from_its_own_parts():
+    # examples/my_crank_rocker.py: a rigid coupler "R2" of mass "M2", the flexible
+    # follower phi3 (the reference link), pivots R4 apart; everything over the follower.
+    from flexmech_auto.mechanisms.user import load_mechanism
+
+    path = EXAMPLE_RIG.parent / "my_crank_rocker.py"
+    mech = load_mechanism(str(path), "build")
+    rig = rig_from_dict({"crank": {"length": "40 mm"}, "pivot": {"x": "280 mm"}, "mu1": 0.02,
+                         "links": {"phi2": {"length": "300 mm", "mass": "30 g"},
+                                   "phi3": {"length": "250 mm", "EI": "1.2 N m^2", "mass_per_length": "0.1 kg/m"}}})
+    m = mapped(mech, rig)
+    assert m.reference == "phi3"
+    assert m.parameters == pytest.approx({"R1": 0.04 / 0.25, "R2": 0.3 / 0.25, "M2": 0.03 / (0.1 * 0.25),
+                                          "R4": 0.28 / 0.25, "mu1": 0.02}, rel=1e-14)
+    assert m.first_frequency == pytest.approx(math.pi / (2 * 0.25**2) * math.sqrt(1.2 / 0.1), rel=1e-14)
