@@ -151,7 +151,7 @@ def other_end(cascade, model, work):
     far = [e for e in b1.curve.events_of("PD") if e is not b2.origin]
     assert len(far) == 1, [e.V for e in b1.curve.events_of("PD")]
     params = model.parameters.validate(dict(VALUES))
-    branch, _ = doubled_branch(model, params, parent=b1, flip=far[0], number=99, where=work / "other_end",
+    branch, _, _ = doubled_branch(model, params, parent=b1, flip=far[0], number=99, where=work / "other_end",
                                V_min=V_MIN, V_max=V_MAX, amp_max=AMP_MAX, say=lambda m: None)
     assert branch is not None, "doubled_branch could not switch at the flip"
     return branch
@@ -567,10 +567,15 @@ def _set_distance(p, q) -> float:
 def _continue_to(model, branch: Branch, run: str, solution, V_target: float, where: Path, tag: str,
                  solutions: Path | None = None):
     """AUTO from a labelled orbit of `branch` (in the s-file `solutions`, default the
-    branch's own of `run`), back along it (DS < 0: towards the branch's origin), with the
-    branch's own constants, stopped at V = V_target (UZSTOP); the orbit there."""
+    branch's own of `run`), along it towards V_target (the sign of DS from the orbit's
+    direction of V in the s-file), with the branch's own constants, stopped at V =
+    V_target (UZSTOP); the orbit there."""
     c = read_constants(branch.out / "raw" / f"c.in.{run}")
-    c = c.replace(IRS=solution.label, ISW=1, DS=-abs(c["DS"]), NMX=200, NPR=1000, UZSTOP={"V": [V_target]})
+    toward = np.sign((V_target - solution.par[slot(model, "V")]) * solution.rldot[0])
+    assert toward != 0, (tag, solution.rldot)
+    # (the step of the branch's sweep, not its shortened first step from the flip)
+    c = c.replace(IRS=solution.label, ISW=1, DS=toward * abs(c["DSMAX"]), NMX=200, NPR=1000,
+                  UZSTOP={"V": [V_target]})
     r = run_auto(model.executable, write_constants(c, where / f"c.in.{tag}"), where, tag,
                  restart=Path(solutions) if solutions is not None else Path(branch.curve.raw[f"s.{run}"]))
     end = read_fort8(r.s)[-1]

@@ -2,7 +2,9 @@
 `settle.settle_run` (the settling step, which is the only caller).
 
 One group of pending changes (`analysis.events.Change`, neighbouring steps together:
-`group_changes`) is re-run by AUTO from the nearest saved orbit before it, with DSMAX
+`group_changes`) is re-run by AUTO from the nearest saved orbit before it (else from the
+run's start: a sweep's seed, a doubled branch's switch point at its parent's flip; else
+from the nearest saved orbit after it, the other way), with DSMAX
 divided by REFINE_FACTOR and a step budget that carries the run just past the change's
 bracket, writing every orbit (NPR = 1) so that a deeper round can restart right before
 what is still pending.  A change AUTO locates becomes an event between the bracket's two
@@ -20,7 +22,7 @@ flip's multiplier is the nearest one, src/periodic.f90 FNSPBV).
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -75,6 +77,56 @@ class Found:
     unresolved: list
 
 
+@dataclass(frozen=True)
+class Restart:
+    """An orbit a re-run starts from: the solutions file, its label, and the constants
+    the start needs (a doubled branch's switch point, the parent's flip: ISW = -1)."""
+
+    solutions: Path
+    label: int | str
+    changes: dict = field(default_factory=dict)
+
+
+def as_restart(seed: "Path | Restart | None") -> Restart | None:
+    """The start of a run as a `Restart`: a solutions file alone is a sweep's seed, its
+    label UZ1 (the homotopy's end)."""
+    if seed is None or isinstance(seed, Restart):
+        return seed
+    return Restart(Path(seed), "UZ1")
+
+
+def _index(run: ResonanceCurve, point: int) -> int | None:
+    hits = np.flatnonzero(run.point == point)
+    return int(hits[0]) if len(hits) else None
+
+
+def restart_before(run: ResonanceCurve, lo: int, labels: list, solutions: Path,
+                   seed: Restart | None) -> tuple[Restart, int] | None:
+    """Where a re-run of a change from point `lo` of `run` on starts: the run's last
+    saved orbit strictly before it, else the run's own start `seed`; with the index of
+    that orbit in the run (0 for the start).  None when neither is there."""
+    # strictly before the bracket: its first orbit may be a label of its own (a fold AUTO
+    # located just off +1, rejected), and a restart there could start past the change
+    before = [(p, lab) for p, lab in labels if p < int(run.point[lo])]
+    if before:
+        p0, lab = before[-1]
+        start = _index(run, p0)
+        return Restart(solutions, lab), 0 if start is None else start
+    if seed is not None:
+        return seed, 0
+    return None
+
+
+def restart_after(run: ResonanceCurve, hi: int, labels: list, solutions: Path) -> tuple[Restart, int] | None:
+    """The run's first saved orbit strictly after point `hi` that is a point of the run
+    (not past where it was cut), with its index: a re-run from it goes the other way."""
+    for p, lab in labels:
+        k = _index(run, p) if p > int(run.point[hi]) else None
+        if k is not None:
+            return Restart(solutions, lab), k
+    return None
+
+
 def group_changes(changes: list[Change]) -> list[list[Change]]:
     """Pending changes whose brackets lie within GROUP_GAP steps of one another (a flip and
     a fold on neighbouring steps, the flickering counts of a large orbit on the sweep's
@@ -98,11 +150,17 @@ def saved_labels(solutions: Path) -> list[tuple[int, int]]:
 
 
 def relocate(ctx: RunContext, run: ResonanceCurve, group: list[Change], run_name: str, tag: str,
-             constants: AutoConstants, solutions: Path, labels: list, seed: Path | None, depth: int,
+             constants: AutoConstants, solutions: Path, labels: list, seed: "Path | Restart | None", depth: int,
              scale: tuple[float, float]) -> Found:
     """Re-run the stretch of a group of changes with smaller steps; recurse into what is
     still pending there.  `scale` (the sweep's extent in V and amplitude) measures every
-    distance, at every depth."""
+    distance, at every depth.
+
+    The re-run starts from the run's last saved orbit before the change, else from the
+    run's own start `seed` (a sweep's seed file, whose UZ1 is its first orbit, or a
+    `Restart`: a doubled branch's switch point), else from its first saved orbit after
+    the change, going the other way.  A deeper round starts where its round did when its
+    round saved nothing before what is still pending there."""
     lo, hi = group[0].lo, max(c.hi for c in group)
     v0, v1 = float(run.V[lo]), float(run.V[hi])
     what = " and ".join(_what(c) for c in group)
@@ -117,26 +175,30 @@ def relocate(ctx: RunContext, run: ResonanceCurve, group: list[Change], run_name
     # A restart goes the run's way with the run's sign of DS, from one of its labels as
     # from the seed (a backward sweep's label restarted with DS > 0 turns forward).
     sign = 1.0 if constants.DS > 0 else -1.0
-    # strictly before the bracket: its first orbit may be a label of its own (a fold AUTO
-    # located just off +1, rejected), and a restart there could start past the change
-    before = [(p, lab) for p, lab in labels if p < int(run.point[lo])]
-    if before:
-        (p0, lab), restart = before[-1], solutions
-        start = int(np.flatnonzero(run.point == p0)[0]) if np.any(run.point == p0) else 0
-    elif seed is not None and depth == 1:
-        (p0, lab), restart, start = (1, "UZ1"), seed, 0
-    else:
-        return unresolved("no saved orbit before it to restart from")
+    start_at = restart_before(run, lo, labels, solutions, as_restart(seed))
+    backward = start_at is None
+    if backward:
+        # nothing before the change (a run whose first saved orbit lies past it): from the
+        # first saved orbit after it, the other way
+        start_at = restart_after(run, hi, labels, solutions)
+        if start_at is None:
+            return unresolved("the run saved no orbit on either side of it and has no start to restart from")
+    origin, start = start_at
     dsmax = constants.DSMAX / REFINE_FACTOR
-    nmx = int((hi - start + 1) * REFINE_FACTOR * STEP_MARGIN) + EXTRA_STEPS
+    nmx = int((abs(hi - start) + 1 if backward else hi - start + 1) * REFINE_FACTOR * STEP_MARGIN) + EXTRA_STEPS
     # AUTO stops locating a special point once the secant's correction is below EPSS (in
     # arclength, src/bvp.f90 LCSPBV): with steps near EPSS it would take the first guess,
     # so the tolerance shrinks with the step.
     epss = min(float(constants.settings.get("EPSS", 1e-6)), dsmax * EPSS_PER_STEP)
-    c = constants.with_(IRS=lab, DS=sign * dsmax, DSMAX=dsmax, DSMIN=min(constants.DSMIN, dsmax / 100),
+    way = -sign if backward else sign
+    # `c` is the re-run as its own run (deeper rounds restart from its labels, ISW as the
+    # run's); it starts from `origin` with the origin's own changes (a switch point's ISW)
+    c = constants.with_(IRS=origin.label, DS=way * dsmax, DSMAX=dsmax, DSMIN=min(constants.DSMIN, dsmax / 100),
                         NMX=nmx, NPR=1, NTST=max(REFINE_NTST, int(constants.settings.get("NTST", 0))), EPSS=epss)
+    lab, restart = origin.label, origin.solutions
     ctx.tell(f"{what} between V = {v0:.6g} and {v1:.6g}, no AUTO label: re-run {tag} "
-        f"from label {lab} with DSMAX = {dsmax:.3g}, at most {nmx} steps")
+             f"from label {lab}{' (after it, backward)' if backward else ''} with DSMAX = {dsmax:.3g}, "
+             f"at most {nmx} steps")
     window = None
     for attempt in range(2):
         # AUTO may shorten its steps well below DSMAX near a sharp fold: a re-run that
@@ -145,11 +207,11 @@ def relocate(ctx: RunContext, run: ResonanceCurve, group: list[Change], run_name
             nmx *= 4
             c = c.with_(NMX=nmx)
         try:
-            result = run_constants(ctx, c, tag, restart=restart)
+            result = run_constants(ctx, c.with_(**origin.changes), tag, restart=restart)
             sub = read_run(ctx, result, tag)
         except (AutoError, ParseError) as err:
             return unresolved(f"re-run {tag} failed: {str(err).splitlines()[0]}")
-        window = _window(run, lo, hi, sub, scale)
+        window = _window(run, hi, lo, sub, scale) if backward else _window(run, lo, hi, sub, scale)
         if window is not None or len(sub.V) < nmx:
             break
     if window is None:
@@ -174,7 +236,8 @@ def relocate(ctx: RunContext, run: ResonanceCurve, group: list[Change], run_name
                 ctx.tell(f"  {x.kind} between V = {w0:.6g} and {w1:.6g} not located: {reason}")
                 found.unresolved.append(x.unresolved(sub, tag, reason))
             continue
-        deeper = relocate(ctx, sub, g, tag, f"{tag}.{k}", c, result.s, sub_labels, None, depth + 1, scale)
+        # a deeper round may start where this one did: before everything of its run
+        deeper = relocate(ctx, sub, g, tag, f"{tag}.{k}", c, result.s, sub_labels, origin, depth + 1, scale)
         found.events.extend(deeper.events)
         found.rejected.extend(deeper.rejected)
         found.unresolved.extend(deeper.unresolved)
@@ -195,6 +258,12 @@ def relocate(ctx: RunContext, run: ResonanceCurve, group: list[Change], run_name
                                             f"V = {w0:.6g} and {w1:.6g} is not there in re-run {tag} (NTST "
                                             f"{c.settings['NTST']}, DSMAX {dsmax:.3g}: {fine[0]} -> {fine[1]})"))
             ctx.tell(f"  no {x.kind} there with finer steps and mesh: the coarser run's counts were off")
+    if backward:
+        # what the backward re-run found, in the run's direction
+        found = Found([replace(e, counts_before=e.counts_after, counts_after=e.counts_before) for e in found.events],
+                      found.rejected, [replace(u, V=u.V[::-1], amplitude=u.amplitude[::-1],
+                                               counts_before=u.counts_after, counts_after=u.counts_before)
+                                       for u in found.unresolved])
     found = Found(merge_events(found.events), found.rejected, list(dict.fromkeys(found.unresolved)))
     if found.events:
         ctx.tell("  located: " + ", ".join(f"{e.type} at V = {e.V:.6g}" for e in found.events))

@@ -3,21 +3,25 @@ down to period 2^levels (paper section 4.1.2: "a period doubling cascade near 78
 
 At every confirmed period doubling (PD) of a branch of period p crank turns, AUTO
 switches to the period-doubled branch (ISW = -1 at the PD label, IPS = 2; AUTO doubles
-PERIOD) and continues it both ways (`continuation.run.both_ways`, the driver of every
-curve and locus).  Each branch goes through the same settling step as a period-1 curve
+PERIOD) and continues it (`continuation.run.both_ways`, the driver of every curve and
+locus) with DS > 0; the other sign of DS starts the other arm of the pitchfork the flip
+is on the doubled orbit, the same orbits shifted by p turns, and runs only where the
+first gives nothing.  Each branch goes through the same settling step as a period-1 curve
 (`continuation.settle.settle`: every stability change counted from the Floquet
 multipliers of the whole period-2p orbit, located by AUTO, confirmed by the
 multipliers).  A doubled branch whose flips both lie on its parent (a "bubble") returns
 to the parent at its other flip; it is cut there, since AUTO would go on around the same
 orbits shifted by p turns.  Each orbit is computed once: a PD that lies on a branch
-already found (from its other end) starts nothing new, and the second way from a PD,
-which is the first way's orbits shifted by p turns, is kept only where it is not.
+already found (from its other end) starts nothing new.
 
-For each sequence of successive flips V_1 (period 1 -> 2), V_2 (2 -> 4), ..., the
-Feigenbaum ratios delta_k = (V_k - V_{k-1}) / (V_{k+1} - V_k) and the accumulation speed
-V_inf = V_n + (V_n - V_{n-1}) / (delta - 1) (with the last measured delta, or Feigenbaum's
-4.669 when one ratio cannot be formed) estimate where the periodic orbits give way to
-chaos; a line whose flips close in on one speed is a cascade proper (`Sequence.converging`).
+A way whose orbits begin to repeat after half their period (`analysis.retrace`: the
+branch ran into an orbit of lower period, now traversed twice, at one of that orbit's
+flips, or the switch did not take) is cut where they begin, and a branch that does so
+from its start is dropped; the reason is recorded (cascade.json "retraced", "dropped").
+A change before a way's first saved orbit is re-run from the switch point.
+
+The sequences of successive flips, their Feigenbaum ratios and accumulation speeds, and
+the files, are `maps.cascade_record`'s.
 
 On strongly unstable branches (multipliers in the hundreds) a fold is often followed,
 within one step and at the same speed to 1e-6, by a flip: past the fold the pair of real
@@ -27,7 +31,6 @@ again on the negative axis, one of them leaving through -1.  Both are located an
 
 from __future__ import annotations
 
-import json
 import os
 import time
 from dataclasses import dataclass, field, replace
@@ -36,18 +39,21 @@ from pathlib import Path
 import numpy as np
 
 from ..analysis.geometry import segment_distances
-from ..analysis.resonance import Event, ResonanceCurve, join_runs, slice_run
-from ..atomic import write_text_atomic
+from ..analysis.resonance import Event, ResonanceCurve, slice_run
+from ..analysis.retrace import Retrace, half_period_gap, retrace_cut
 from ..continuation.constants import AutoConstants, sweep_constants
 from ..continuation.curve import DEFAULT_AMP_MAX, compute_curve
 from ..continuation.model import Model, prepare_model
-from ..continuation.run import Ledger, RunContext, Ways, both_ways, read_run, within_stops
+from ..continuation.relocate import Restart
+from ..continuation.run import Ledger, RunContext, Ways, both_ways, read_run, run_constants, within_stops
 from ..continuation.settle import settle
 from ..continuation.store import write_curve_outputs
+from ..fortfiles import ParseError, read_fort8
 from ..progress import Say, quiet, to_stderr
 from ..runner import AutoError, AutoInstall, RunResult
+from .cascade_record import (FEIGENBAUM_DELTA, Sequence, feigenbaum_sequences, unresolved_changes,  # noqa: F401
+                             write_cascade_outputs)
 
-FEIGENBAUM_DELTA = 4.669201609
 # Collocation intervals per crank turn of the orbit: a period-2^k orbit gets 2^k times
 # the period-1 curve's mesh (NTST 40), up to MAX_NTST.
 NTST_PER_TURN = 40
@@ -60,8 +66,19 @@ STEPS_PER_WINDOW = 40
 # Points of a branch's start not looked at for its return (its own flip is left out of
 # that test, and a period-4 bubble of M = 2, R1 = 0.04 returns after three points).
 RETURN_SKIP = 0
-# Steps of one branch run (it may also end at the sweep's stops).
+# Steps of one branch run (it may also end at the sweep's stops): first
+# BRANCH_STEPS_PER_CROSSING times the steps of one crossing of the window at DSMAX, then,
+# while a run spends them with nothing cut, BRANCH_NMX_GROWTH times more, up to BRANCH_NMX.
 BRANCH_NMX = 1500
+BRANCH_STEPS_PER_CROSSING = 1
+BRANCH_NMX_GROWTH = 4
+# The first step from the flip is DSMAX over this (AUTO lengthens its steps from there):
+# the change of the counts from the parent's orbit at the flip (run twice) to the
+# branch's first orbit is the branch's birth, not an event, so a flip of the branch
+# within a full first step would go unseen (the M = 9.2 rig's period-8 flip at
+# V = 0.3374, 1.1e-3 from its birth at 0.33637, within the wide window's first step of
+# 0.005).
+FIRST_STEP_FRACTION = 16
 # Newton iterations with a fresh Jacobian on the doubled branches (AUTO's NWTN; its ITNW
 # is 7): AUTO's Floquet multipliers come from the last Jacobian it built, and with the
 # default NWTN = 3 a step that needs 5 or 6 iterations leaves them off by up to 2.6e-2
@@ -76,9 +93,13 @@ class Branch:
 
     `number` 0 is the period-1 curve; `parent` the number of the branch whose flip
     `origin` (an Event of the parent) it was switched from; `curve` its points, events
-    (confirmed, with counts) and AUTO's raw files; `out` its directory; `both_ways`
-    whether the second way from the flip found orbits the first had not; `ends_at` the
-    parent's flips where it came back to its parent and was cut."""
+    (confirmed, with counts) and AUTO's raw files; `out` its directory; `way` the run
+    it was continued by from the flip (``switch.fw``, or ``switch.bw`` where that one
+    gave nothing); `ends_at` the
+    parent's flips where it came back to its parent and was cut; `retraced` why a way of
+    it was cut where its orbits began to repeat after half their period (or why it was
+    dropped); `meets` where a way met an orbit of half its period at no located flip of
+    the parent, and ended there."""
 
     number: int
     period: int
@@ -86,27 +107,10 @@ class Branch:
     origin: Event | None
     curve: ResonanceCurve
     out: Path
-    both_ways: bool = False
+    way: str | None = None
     ends_at: tuple = ()          # the parent's flips the branch came back to (a bubble's far end)
-
-
-@dataclass(frozen=True)
-class Sequence:
-    """Successive flips V_1 (period 1 -> 2), V_2 (2 -> 4), ... down one line of descent,
-    with the Feigenbaum ratios and the estimated accumulation speed."""
-
-    periods: tuple
-    V: tuple
-    deltas: tuple
-    V_accumulation: float
-    delta_used: float
-
-    @property
-    def converging(self) -> bool:
-        """A cascade proper: three flips or more, moving one way in V, each gap shorter
-        than the one before (every ratio > 1; Feigenbaum's limit is 4.669)."""
-        steps = np.diff(self.V)
-        return len(self.V) >= 3 and bool(np.all(steps > 0) or np.all(steps < 0)) and all(d > 1 for d in self.deltas)
+    retraced: tuple = ()         # (run name, reason) of each way cut where it retraces a lower period
+    meets: tuple = ()            # (run name, V) of each way cut where it met a lower-period orbit
 
 
 @dataclass(frozen=True)
@@ -115,6 +119,8 @@ class Cascade:
     sequences: list[Sequence]
     # (branch, parent, flip): a flip of `parent` that lies on `branch`, found from its other end
     links: list = field(default_factory=list)
+    # (parent, flip, period, reason): flips whose doubled "branch" only retraced the parent
+    dropped: list = field(default_factory=list)
 
 
 def _dsmax(V_min: float, V_max: float) -> float:
@@ -148,77 +154,152 @@ def _returns(run: ResonanceCurve, flips: list[Event], amp_scale: float, skip: in
     return min(hits, key=lambda h: h[0]) if hits else None
 
 
-def _switch_cut(parent: "Branch", flip: Event, amp_scale: float):
-    """The cut rule of a doubled branch as a reader: the run within the sweep's stops,
-    less its first point, cut where it returns to its parent; with the flip it returned
-    to (or None)."""
+def saved_gaps(run: ResonanceCurve, solutions: Path) -> list[tuple[int, float]]:
+    """(index in `run`, `half_period_gap`) of every orbit of the solutions file that is a
+    point of the run; none where the file cannot be read."""
+    try:
+        saved = read_fort8(solutions, allow_empty=True)
+    except (OSError, ParseError):
+        return []
+    out = []
+    for sol in saved:
+        hits = np.flatnonzero(run.point == sol.point)
+        if len(hits):
+            out.append((int(hits[0]), half_period_gap(sol.t, sol.u, sol.header.NCOL)))
+    return out
 
-    def read(ctx: RunContext, result: RunResult, constants: AutoConstants):
-        run = within_stops(read_run(ctx, result), constants)
+
+@dataclass(frozen=True)
+class Cut:
+    """What the cut rule of a doubled branch's run noted: the parent's flip it returned
+    to (or None), and where it began to retrace a lower period (or None)."""
+
+    returned: Event | None = None
+    retrace: Retrace | None = None
+
+
+def _switch_cut(parent: "Branch", flip: Event, amp_scale: float, restart: Path, dropped: dict):
+    """The cut rule of a doubled branch as a reader: the run within the sweep's stops,
+    less its first point, cut where its orbits begin to repeat after half their period
+    (`analysis.retrace`) and where it returns to its parent; with a `Cut` saying which.
+    None for a run that retraces from its start (the switch did not take): its `Retrace`
+    goes into `dropped` under the run's name.
+
+    A run that spent its NMX steps with nothing cut is run again from `restart` with
+    BRANCH_NMX_GROWTH times the steps, up to BRANCH_NMX, under the same name (AUTO takes
+    the same steps, so the files are the longer run's): most branches end within a few
+    crossings of the window, and past a return AUTO would run on along orbits already
+    found for the rest of a long budget."""
+
+    def cut(ctx: RunContext, result: RunResult, constants: AutoConstants):
+        whole = read_run(ctx, result)
+        run = within_stops(whole, constants)
+        stopped = len(run.V) < len(whole.V)
         # the first point is the parent's orbit at its flip, run twice: its multipliers are
         # the parent's squared (its -1 now a second +1), and the change from it to the next
         # orbit is the branch's birth, not an event of the branch
         run = slice_run(run, 1, len(run.V))
-        if len(run.V) < 2:
-            return None
-        # its own flip left out: near it the branch is still its parent's orbit, doubled
+        # the orbits still next to the flip are the parent's, doubled, to within the gap
+        # of their birth: the test starts where the run has left the flip
+        away = _leaves(run, flip, amp_scale)
+        retrace = retrace_cut(run, [(k, g) for k, g in saved_gaps(run, result.s) if k >= away]) if len(run.V) else None
+        # its own flip left out: near it the branch is still its parent's orbit, doubled;
+        # a return up to the first orbit that repeats after half its period ends the branch
         parent_flips = [e for e in parent.curve.events if e.type == "PD" and e is not flip]
-        back = _returns(run, parent_flips, amp_scale, skip=RETURN_SKIP)
-        if back is None:
-            return run, None
-        k, returned = back
-        ctx.tell(f"  {result.name} returns to its parent at the flip at V = {returned.V:.6g}: cut there")
-        return slice_run(run, 0, k + 1), returned
+        limit = len(run.V) if retrace is None else retrace.at + 1
+        back = _returns(slice_run(run, 0, limit), parent_flips, amp_scale, skip=RETURN_SKIP)
+        if back is not None:
+            k, returned = back
+            ctx.tell(f"  {result.name} returns to its parent at the flip at V = {returned.V:.6g}: cut there")
+            keep = k + 1 if retrace is None else min(k + 1, max(retrace.keep, 1))
+            return (slice_run(run, 0, keep), Cut(returned, retrace)), True
+        if retrace is not None:
+            ctx.tell(f"  {result.name}: {retrace.reason}; " + ("cut there" if retrace.keep >= 2 else "dropped"))
+            run = slice_run(run, 0, retrace.keep)
+        if len(run.V) < 2:
+            if retrace is not None:
+                dropped[result.name] = retrace
+            return None, True
+        ran_out = not stopped and retrace is None and len(whole.point) and int(whole.point.max()) >= constants.NMX
+        return (run, Cut(None, retrace)), not ran_out
+
+    def read(ctx: RunContext, result: RunResult, constants: AutoConstants):
+        got, done = cut(ctx, result, constants)
+        while not done and constants.NMX < BRANCH_NMX:
+            constants = constants.with_(NMX=min(BRANCH_NMX, BRANCH_NMX_GROWTH * constants.NMX))
+            ctx.tell(f"  {result.name} spent its steps with nothing cut: again with NMX = {constants.NMX}")
+            result = run_constants(ctx, constants, result.name, restart=restart)
+            got, done = cut(ctx, result, constants)
+        return got
 
     return read
 
 
-def _merge_ways(first: ResonanceCurve, second: ResonanceCurve | None, amp_scale):
-    """The branch from both ways: the second way joined (reversed, before the first) where
-    it is not the first's orbits again; whether it was kept."""
-    if second is None or len(second.V) < 2:
-        return first, False
-    if all(_near(first, v, a, amp_scale, RETURN_TOL) is not None for v, a in zip(second.V, second.amplitude)):
-        return first, False
-    return join_runs([(second, True), (first, False)]), True
+def _leaves(run: ResonanceCurve, flip: Event, amp_scale: float) -> int:
+    """The first point of a doubled branch's run farther than RETURN_TOL from the flip it
+    was born at (V, and the amplitude over `amp_scale`); len(run.V) where none is."""
+    d = np.hypot(run.V - flip.V, (run.amplitude - flip.amplitude) / amp_scale)
+    far = np.flatnonzero(d > RETURN_TOL)
+    return int(far[0]) if len(far) else len(run.V)
 
 
 def doubled_branch(model: Model, params: dict, parent: Branch, flip: Event, number: int, where: Path,
                    V_min: float, V_max: float, amp_max: float, say: Say, workers: int | None = None
-                   ) -> tuple[Branch | None, int]:
-    """The branch of period 2p born at the flip `flip` of `parent` (period p), both ways
-    from it (the two ways run side by side), written to `where`; and the AUTO runs it
-    took.  None where AUTO could not switch there."""
+                   ) -> tuple[Branch | None, int, str | None]:
+    """The branch of period 2p born at the flip `flip` of `parent` (period p), continued
+    from it (its re-runs `workers` at a time), written to `where`; the AUTO runs it took;
+    and, for a branch dropped because its orbits only retrace the parent's, why.  None
+    where AUTO could not switch there or the switch did not take."""
     period = 2 * parent.period
     raw = where / "raw"
     raw.mkdir(parents=True, exist_ok=True)
     amp_scale = amp_max
     dsmax = _dsmax(V_min, V_max)
     c_base = sweep_constants(model.layout, model.continuation, V_min, V_max, amp_max, irs=flip.label).with_(
-        NTST=_ntst(period), NMX=BRANCH_NMX, DSMAX=dsmax, DS=dsmax, NWTN=NEWTON_FULL)
-    # each branch has its own budget of re-runs; its re-runs one at a time (the two ways
-    # run side by side instead)
-    ctx = RunContext(model, params, raw, say, Ledger(), workers=1)
-    ways = both_ways(ctx, Ways(
-        c_base.with_(IRS=flip.label, ISW=-1), Path(parent.curve.raw[f"s.{flip.source}"]),
-        {+1: "switch.fw", -1: "switch.bw"}, signs=(+1, -1), read=_switch_cut(parent, flip, amp_scale),
-        settle=lambda ctx, run, result, c: settle(ctx, run, result, c.with_(ISW=1)),
-        parallel=(workers or os.cpu_count() or 1) > 1, what="branch", failures=(AutoError,)))
+        NTST=_ntst(period), NMX=min(BRANCH_NMX, int(BRANCH_STEPS_PER_CROSSING * (V_max - V_min) / dsmax) + 1),
+        DSMAX=dsmax, DS=dsmax / FIRST_STEP_FRACTION, NWTN=NEWTON_FULL)
+    # each branch has its own budget of re-runs, run `workers` at a time (one per core)
+    ctx = RunContext(model, params, raw, say, Ledger(), workers=workers)
+    switch = Restart(Path(parent.curve.raw[f"s.{flip.source}"]), flip.label, {"ISW": -1})
+    dropped: dict = {}
+
+    def way(sign: int):
+        [w] = both_ways(ctx, Ways(
+            c_base.with_(IRS=flip.label, ISW=-1), switch.solutions, {+1: "switch.fw", -1: "switch.bw"}, signs=(sign,),
+            read=_switch_cut(parent, flip, amp_scale, switch.solutions, dropped),
+            # a change before the run's first saved orbit is re-run from the switch point
+            settle=lambda ctx, run, result, c: settle(ctx, run, result, c.with_(ISW=1), seed=switch),
+            what="branch", failures=(AutoError,)))
+        return w
+
+    # The two signs of DS at the flip start the two arms of the pitchfork the flip is on
+    # the doubled orbit: one orbit, shifted by p turns (the M = 9.2 rig's branches: both
+    # ways the same speeds, the second never kept).  The second runs only where the first
+    # gives nothing.
+    ways = [way(+1)]
+    if ways[0] is None:
+        ways = [way(-1)]
     own = ctx.ledger
-    first = ways[0].run if ways[0] else None
-    second = ways[1].run if ways[1] else None
-    if first is None and second is None:
-        ctx.tell(f"  branch {number}: AUTO could not switch at the flip")
-        return None, own.runs
-    if first is None:
-        first, second = second, None
-    curve, both = _merge_ways(first, second, amp_scale)
+    if ways[0] is None:
+        reason = "; ".join(f"{name}: {r.reason}" for name, r in sorted(dropped.items()))
+        ctx.tell(f"  branch {number}: " + (f"dropped, it only retraces its parent ({reason})" if dropped
+                                           else "AUTO could not switch at the flip"))
+        return None, own.runs, reason or None
+    curve = ways[0].run
     curve = replace(curve, raw=own.raw_files(raw))
     write_curve_outputs(curve, where, continuation=model.continuation, amplitude=model.amplitude,
                         origin=model.entry.spec.origin, conventions=model.conventions,
                         request={"period": period, "parent": parent.number, "flip_V": flip.V}, cost=own.cost())
-    ends = tuple(w.note for w in ways if w and w.note is not None)
-    return Branch(number, period, parent.number, flip, curve, where, both, ends), own.runs
+    ends = tuple(w.note.returned for w in ways if w.note.returned is not None)
+    # a way cut where it went on along a lower-period orbit; one that only met such an
+    # orbit (a bubble's far end, its parent's flip unlocated or a grandparent's) ended there
+    # (where it returned to its parent first, that is where it ends)
+    cut_by = [w for w in ways if w.note.retrace is not None and w.note.returned is None]
+    retraced = tuple((w.name, w.note.retrace.reason) for w in cut_by if w.note.retrace.stretch) \
+        + tuple((name, r.reason) for name, r in sorted(dropped.items()))
+    meets = tuple((w.name, w.note.retrace.V) for w in cut_by if not w.note.retrace.stretch)
+    branch = Branch(number, period, parent.number, flip, curve, where, ways[0].name, ends, retraced, meets)
+    return branch, own.runs, None
 
 
 def compute_cascade(name: str, values: dict, V_min: float, V_max: float, out: str | os.PathLike, *,
@@ -248,7 +329,7 @@ def compute_cascade(name: str, values: dict, V_min: float, V_max: float, out: st
     amp_scale = amp_max
     branches = [Branch(0, 1, None, None, base, out / "period1")]
     queue = [(branches[0], e) for e in base.events if e.type == "PD"]
-    links, runs = [], 0
+    links, dropped, runs = [], [], 0
     while queue:
         parent, flip = queue.pop(0)
         period = 2 * parent.period
@@ -264,10 +345,12 @@ def compute_cascade(name: str, values: dict, V_min: float, V_max: float, out: st
             continue
         number = len(branches)
         say(f"[{name}] branch {number}: period {period}, from the flip at V = {flip.V:.6g} of branch {parent.number}")
-        branch, cost = doubled_branch(model, params, parent, flip, number, out / f"branch{number}_period{period}",
-                                      V_min, V_max, amp_max, say, workers)
+        branch, cost, why = doubled_branch(model, params, parent, flip, number, out / f"branch{number}_period{period}",
+                                           V_min, V_max, amp_max, say, workers)
         runs += cost
         if branch is None:
+            if why is not None:
+                dropped.append((parent.number, flip, period, why))
             continue
         branches.append(branch)
         curve = branch.curve
@@ -276,82 +359,8 @@ def compute_cascade(name: str, values: dict, V_min: float, V_max: float, out: st
         queue += [(branch, e) for e in curve.events if e.type == "PD"]
     sequences = feigenbaum_sequences(branches, links)
     write_cascade_outputs(branches, sequences, links, out, cost={"seconds": time.perf_counter() - wall,
-                                                                 "auto_runs": runs})
+                                                                 "auto_runs": runs}, dropped=dropped)
     say(f"[{name}] {len(branches)} branches (periods {sorted({b.period for b in branches})}), "
         f"{len(sequences)} sequences of flips; {runs} AUTO runs for the branches, the call "
         f"{time.perf_counter() - wall:.1f} s")
-    return Cascade(branches, sequences, links)
-
-
-def feigenbaum_sequences(branches: list[Branch], links: list = ()) -> list[Sequence]:
-    """Every line of descent of two or more successive flips, from each period-1 flip
-    down, with its ratios and accumulation estimate.
-
-    A flip of a branch of period p belongs to the branch of period 2p it was switched to,
-    or, for the far end of a "bubble", to the branch that came back to it (`links`:
-    (branch number, parent number, flip)).  The next flip of the line is the one of that
-    branch nearest to it along the branch."""
-    by_number = {b.number: b for b in branches}
-    child_of = {}
-    for b in branches:
-        if b.origin is not None:
-            child_of[(b.parent, id(b.origin))] = b
-    for number, parent, flip in links:
-        child_of.setdefault((parent, id(flip)), by_number[number])
-
-    def successor(child: Branch, flip: Event) -> Event | None:
-        flips = [e for e in child.curve.events if e.type == "PD"]
-        if not flips:
-            return None
-        V, amp = child.curve.V, child.curve.amplitude
-        scale_V, scale_a = max(float(np.ptp(V)), 1e-12), max(float(np.ptp(amp)), 1e-12)
-        start = int(np.argmin(np.hypot((V - flip.V) / scale_V, (amp - flip.amplitude) / scale_a)))
-        steps = np.r_[0.0, np.cumsum(np.hypot(np.diff(V) / scale_V, np.diff(amp) / scale_a))]
-        return min(flips, key=lambda e: abs(steps[e.index] - steps[start]))
-
-    def paths(branch: Branch, flip: Event, trail):
-        trail = trail + [(branch.period, flip.V)]
-        child = child_of.get((branch.number, id(flip)))
-        nxt = successor(child, flip) if child is not None else None
-        if nxt is None:
-            yield trail
-        else:
-            yield from paths(child, nxt, trail)
-
-    out = []
-    root = branches[0]
-    for flip in (e for e in root.curve.events if e.type == "PD"):
-        for trail in paths(root, flip, []):
-            if len(trail) < 2:
-                continue
-            V = [v for _, v in trail]
-            deltas = tuple((V[k] - V[k - 1]) / (V[k + 1] - V[k]) for k in range(1, len(V) - 1)
-                           if V[k + 1] != V[k])
-            delta = deltas[-1] if deltas else FEIGENBAUM_DELTA
-            V_inf = V[-1] + (V[-1] - V[-2]) / (delta - 1) if delta != 1 else float("nan")
-            out.append(Sequence(tuple(p for p, _ in trail), tuple(V), deltas, float(V_inf), float(delta)))
-    return out
-
-
-def write_cascade_outputs(branches: list[Branch], sequences: list[Sequence], links: list, out: Path,
-                          cost: dict | None = None) -> None:
-    """``events.json`` (every event of every branch, with `period` and the parent flip)
-    and ``cascade.json`` (the branches, the sequences of flips, their Feigenbaum ratios
-    and accumulation speeds), atomically."""
-    events = []
-    for b in branches:
-        for e in b.curve.events:
-            events.append({**e.to_dict(), "period": b.period, "branch": b.number,
-                           "parent": None if b.parent is None else {"branch": b.parent, "V": b.origin.V,
-                                                                    "amplitude": b.origin.amplitude}})
-    doc = {"events": events, "branches": [
-        {"branch": b.number, "period": b.period, "parent": b.parent,
-         "from_flip_V": None if b.origin is None else b.origin.V, "points": int(len(b.curve.V)),
-         "V_range": [float(np.min(b.curve.V)), float(np.max(b.curve.V))], "dir": os.path.relpath(b.out, out),
-         "second_way_kept": b.both_ways} for b in branches],
-        "links": [{"branch": n, "parent": p, "flip_V": f.V} for n, p, f in links],
-        "sequences": [{"periods": list(s.periods), "V": list(s.V), "feigenbaum_ratios": list(s.deltas),
-                       "delta_used": s.delta_used, "V_accumulation": s.V_accumulation} for s in sequences],
-        "feigenbaum_delta": FEIGENBAUM_DELTA, "cost": cost or {}}
-    write_text_atomic(out / "events.json", json.dumps({"events": events}, indent=2) + "\n")
-    write_text_atomic(out / "cascade.json", json.dumps(doc, indent=2) + "\n")
+    return Cascade(branches, sequences, links, dropped)
