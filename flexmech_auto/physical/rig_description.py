@@ -4,21 +4,21 @@ and the crank's speed range, read from a TOML or JSON file (`load_rig`) or built
 The quantities are named by part, as the mechanism names them
 (``ParameterTable.dimensions``, recorded by `flexmech_auto.mechanisms.parts`):
 
-=========================  ==============================================================
-``crank.length``           the crank O-A
-``<link>.length``          a link by its angle's name (``phi`` the slider-crank's rod,
-                           ``phi2`` the four-bar's coupler, ``phi3`` its follower)
-``<link>.EI``              a flexible link's bending stiffness [N m^2] (from ``E`` and
-                           ``I``, or ``E``, ``width`` and ``thickness`` in a file)
-``<link>.mass_per_length`` a flexible link's mass per length [kg/m] (from ``density`` and
-                           ``area``, or ``density``, ``width`` and ``thickness``)
-``<link>.mass``            a rigid link's mass [kg]; ``.center`` (its centre of mass over
-                           its length) and ``.inertia`` [kg m^2] about it
-``slider.mass``,           the slider's mass [kg], its force [N] (> 0 compresses the
-``slider.force``,          link), its line's offset [m]
-``slider.offset``
-``pivot.x``, ``pivot.y``   the rocker's ground pivot [m]
-=========================  ==============================================================
+============================  ===========================================================
+``crank.length``              the crank O-A
+``<link>.length``             a link by its angle's name (``phi`` the slider-crank's rod,
+                              ``phi2`` the four-bar's coupler, ``phi3`` its follower)
+``<link>.EI``                 a flexible link's bending stiffness [N m^2] (from ``E`` and
+                              ``I``, or ``E``, ``width`` and ``thickness`` in a file)
+``<link>.mass_per_length``    a flexible link's mass per length [kg/m] (from ``density``
+                              and ``area``, or ``density``, ``width`` and ``thickness``)
+``<link>.mass``               a rigid link's mass [kg]; ``.center`` (its centre of mass
+                              over its length) and ``.inertia`` [kg m^2] about it
+``slider.mass``               the slider's mass [kg]
+``slider.force``              its force [N] (> 0 compresses the link)
+``slider.offset``             its line's offset [m]
+``pivot.x``, ``pivot.y``      the rocker's ground pivot [m]
+============================  ===========================================================
 
 A file (TOML, or JSON of the same shape); a number is in SI, a string is ``"value
 unit"`` with a unit of `UNITS`::
