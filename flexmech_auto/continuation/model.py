@@ -1,9 +1,12 @@
 """A catalog model ready to run, and the model cache that makes a warm call SymPy-free.
 
-`prepare_model(name)` derives the mechanism's equations, renders its C file and builds
-its AUTO executable once; the result (`Model`) is kept in-process and on disk: the
-derivation's card (layout, parameter table, C file and its hash) by the catalog recipe
-and the generator's sources, the executable by content (`runner.build_executable`).
+`prepare_model(name)` derives the mechanism's equations and renders its C file once;
+the result (`Model`) is kept in-process and on disk: the derivation's card (layout,
+parameter table, C file and its hash) by the catalog recipe and the generator's sources,
+the executable by content (`runner.build_executable`).  The executable is built, and
+AUTO found, on the first use of `Model.executable`: a call checks its arguments against
+the model's parameter table first, so that a bad argument is the first thing reported,
+on a machine without AUTO too.
 """
 
 from __future__ import annotations
@@ -11,7 +14,8 @@ from __future__ import annotations
 import hashlib
 import os
 import pickle
-from dataclasses import dataclass
+import threading
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..atomic import write_atomic, write_text_atomic
@@ -32,9 +36,26 @@ class Model:
     parameters: ParameterTable
     layout: ModelLayout
     source: Path
-    executable: Path
     content_hash: str
     description: str = ""
+    # where the executable is built, and with which AUTO (None: found on first use)
+    exe_dir: Path | None = field(default=None, repr=False, compare=False)
+    install: AutoInstall | None = field(default=None, repr=False, compare=False)
+    _built: Path | None = field(default=None, init=False, repr=False, compare=False)
+
+    @property
+    def executable(self) -> Path:
+        """The model's AUTO executable, built on first use (AUTO found then, when the
+        model was prepared without an install).  Raises `runner.AutoNotFoundError` or
+        `runner.AutoBuildError`."""
+        if self._built is None or not self._built.is_file():
+            with _BUILD_LOCK:                 # threads of one call share the build
+                if self._built is None or not self._built.is_file():
+                    install = self.install or AutoInstall.locate()
+                    exe = build_executable(self.source, install, self.exe_dir, extra_sources=csrc_sources(),
+                                           include_dirs=[CSRC])
+                    object.__setattr__(self, "_built", exe)
+        return self._built
 
     @property
     def conventions(self) -> str:
@@ -74,6 +95,7 @@ class _Card:
 
 
 _MODEL_CACHE: dict[tuple, Model] = {}
+_BUILD_LOCK = threading.Lock()
 # The package files that decide a generated model: a change to any of them derives anew.
 _GENERATOR_FILES = ("parameters.py", "eom.py", "catalog.py", "mechanisms/*.py", "codegen/*.py",
                     "codegen/templates/*.in")
@@ -132,16 +154,17 @@ def _read_card(path: Path) -> _Card | None:
 
 
 def prepare_model(name: str, install: AutoInstall | None = None, cache_dir: Path | None = None) -> Model:
-    """Model `name` ready to run: derived, rendered and built once, then cached in-process
-    and on disk (its card by the catalog recipe and the generator's sources, its
-    executable by content), so that a warm call runs no SymPy."""
-    install = install or AutoInstall.locate()
+    """Model `name` ready to run: derived and rendered once, then cached in-process and
+    on disk (its card by the catalog recipe and the generator's sources, its executable
+    by content), so that a warm call runs no SymPy.  Nothing is compiled and AUTO is not
+    looked for until `Model.executable` is first used; a user's mechanism that cannot be
+    built (its own checks) raises ValueError here."""
     cache = Path(cache_dir or cache_root())
     entry = catalog_entry(name)
     # The spec is in the key: a user's model carries its file's hash there, so that an
     # edit between two calls of one session derives anew.
-    key = (name, install.root, cache, repr(entry.spec))
-    if key in _MODEL_CACHE and _MODEL_CACHE[key].executable.is_file() and _MODEL_CACHE[key].source.is_file():
+    key = (name, install.root if install is not None else None, cache, repr(entry.spec))
+    if key in _MODEL_CACHE and _MODEL_CACHE[key].source.is_file():
         return _MODEL_CACHE[key]
     recipe = hashlib.sha256(f"{entry.recipe}\0{entry.spec!r}\0{_generator_fingerprint()}".encode()).hexdigest()[:16]
     # File names from the spec's name: a user model's name is a path (``file.py:function``).
@@ -151,8 +174,8 @@ def prepare_model(name: str, install: AutoInstall | None = None, cache_dir: Path
         card = _derive(entry, entry.spec.name, cache)
         card_path.parent.mkdir(parents=True, exist_ok=True)
         write_atomic(card_path, lambda tmp: tmp.write_bytes(pickle.dumps(card)))
-    exe = build_executable(card.source, install, cache / "exe", extra_sources=csrc_sources(), include_dirs=[CSRC])
-    model = Model(name, entry, card.parameters, card.layout, card.source, exe, card.content_hash, card.description)
+    model = Model(name, entry, card.parameters, card.layout, card.source, card.content_hash, card.description,
+                  exe_dir=cache / "exe", install=install)
     _MODEL_CACHE[key] = model
     return model
 

@@ -110,9 +110,9 @@ def check_simulation(name: str, values: dict, V_values, turns, transient, direct
     """Every check of `fm.simulate`, before AUTO runs or anything is integrated: the
     request (`check_request`), the `curves` to draw (`check_sources`), two or more speeds
     for the curve an `overlay` without `curves` computes over them, and the parameters
-    (`check_parameters`, on the model prepared with the AUTO install of `auto_dir`).
-    Returns (speeds, directions, the curves as paths or ResonanceCurve objects, the
-    install)."""
+    (`check_parameters`, on the model's parameter table); then the AUTO install of
+    `auto_dir` is found.  Returns (speeds, directions, the curves as paths or
+    ResonanceCurve objects, the install)."""
     speeds, directions = check_request(V_values, turns, transient, directions, workers)
     sources = [Path(c) if isinstance(c, (str, os.PathLike)) else c for c in curves]
     if overlay and not sources and len(speeds) < 2:
@@ -120,9 +120,8 @@ def check_simulation(name: str, values: dict, V_values, turns, transient, direct
                          f"speeds; got {[float(v) for v in speeds]} (give curves / --curve to draw, or "
                          f"overlay=False / --no-auto)")
     check_sources(sources)
-    install = AutoInstall.locate(auto_dir)
-    check_parameters(prepare_model(name, install), values, speeds)
-    return speeds, directions, sources, install
+    check_parameters(prepare_model(name), values, speeds)
+    return speeds, directions, sources, AutoInstall.locate(auto_dir)
 
 
 def run_up(integ: TurnIntegrator, par: np.ndarray, v_slot: int, speeds: np.ndarray, turns_each: int,
