@@ -42,8 +42,11 @@ from .runner import AutoInstall
 Progress = Callable[[str], None] | bool | None
 
 
-def _install(auto_dir: str | os.PathLike | None) -> AutoInstall:
-    return AutoInstall.locate(auto_dir)
+def _install(auto_dir: str | os.PathLike | None) -> AutoInstall | None:
+    """The AUTO install `auto_dir` names, checked now; without one, None: the call finds
+    AUTO itself once its arguments are checked, so that a bad argument is reported
+    first, also on a machine without AUTO."""
+    return AutoInstall.locate(auto_dir) if auto_dir is not None else None
 
 
 @dataclass(frozen=True)
