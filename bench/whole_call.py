@@ -68,7 +68,7 @@ CAREFUL_REPEATS = 3
 BREAKDOWN_REPEATS = 3
 START_REPEATS = 7
 CAREFUL = dict(NTST=120, DSMAX=2.5e-3, DS=2.5e-3, JAC=0, NMX=20000)
-GOAL_RATIO = 5.0
+GOAL_RATIO = 8.0                 # issue 22, item 7 (was 5 in the speed issue)
 GOAL_SECONDS = 0.8
 # seconds of calls per kind in the tight C loop of FUNC
 FUNC_LOOP_SECONDS = 1.0
