@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import os
 import tempfile
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Callable, Sequence
 
@@ -327,12 +327,17 @@ class CascadeMap:
         Successive flips down each line of descent, with the Feigenbaum ratios and the
         estimated accumulation speed.
     out : Path or None
+    dropped : list
+        (parent branch number, flip, period, reason) of each flip whose doubled branch
+        only retraced its parent's orbits (`analysis.retrace`).  Every branch's unresolved
+        changes are in its ``curve.unresolved`` (and at the top of ``cascade.json``).
     """
 
     branches: list
     sequences: list
     links: list
     out: Path | None = None
+    dropped: list = field(default_factory=list)    # (parent, flip, period, why): doubled branches that only retraced
 
     def plot(self, ax=None):
         """Amplitude against V of every branch, coloured by period; returns the Axes."""
@@ -373,7 +378,7 @@ def cascade(model: str, *, V_min: float = 0.1, V_max: float = 1.35, levels: int 
             tmp.cleanup()
     branches = result.branches if tmp is None else [replace(b, curve=replace(b.curve, raw={}), out=None)
                                                     for b in result.branches]
-    return CascadeMap(branches, result.sequences, result.links, None if tmp is not None else where)
+    return CascadeMap(branches, result.sequences, result.links, None if tmp is not None else where, result.dropped)
 
 
 @rigs.with_rig("list")

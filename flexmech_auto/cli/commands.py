@@ -208,16 +208,32 @@ def cascade_command(args: argparse.Namespace) -> int:
         from ..plotting_rig import plot_cascade_physical
 
         plot_cascade_physical(result.branches, out / "cascade.png", title, rig)
+
+    def speed(V: float) -> str:
+        return f"V = {V:.6f}" + ("" if rig is None else f" ({rig.rpm_from_V(V):.1f} rpm)")
+
+    # what is not settled first: every change no AUTO run located, with its branch and period
+    unresolved = [(b, u) for b in result.branches for u in b.curve.unresolved]
+    if unresolved:
+        print(f"{len(unresolved)} stability changes not located (cascade.json \"unresolved\"):")
+        for b, u in unresolved:
+            print(f"  branch {b.number} (period {b.period}): {u.kind} between {speed(u.V[0])} and {speed(u.V[1])}: "
+                  f"{u.reason}")
     for b in result.branches:
-        origin = "" if b.origin is None else f" from the flip at V = {b.origin.V:.6f} of branch {b.parent}"
+        for run, why in b.retraced:
+            print(f"branch {b.number} (period {b.period}), run {run}: cut, {why}")
+    for parent, flip, period, why in result.dropped:
+        print(f"the period-{period} branch of the flip at {speed(flip.V)} of branch {parent}: dropped, {why}")
+    for b in result.branches:
+        origin = "" if b.origin is None else f" from the flip at {speed(b.origin.V)} of branch {b.parent}"
         print(f"branch {b.number}: period {b.period}{origin}; " + (", ".join(
-            f"{e.type} V = {e.V:.6f}" for e in b.curve.events) or "no events"))
+            f"{e.type} {speed(e.V)}" for e in b.curve.events) or "no events"))
         _warn_unresolved(b.curve, f" branch {b.number}:")
     for seq in result.sequences:
         ratios = ", ".join(f"{d:.4g}" for d in seq.deltas) or "none (two flips)"
-        print(f"flips of periods {'-'.join(str(p) for p in seq.periods)} at V = "
-              + ", ".join(f"{v:.6f}" for v in seq.V) + f"; Feigenbaum ratios {ratios}; accumulation near V = "
-              f"{seq.V_accumulation:.6f} (delta {seq.delta_used:.4g})")
+        print(f"flips of periods {'-'.join(str(p) for p in seq.periods)} at "
+              + ", ".join(speed(v) for v in seq.V) + f"; Feigenbaum ratios {ratios}; accumulation near "
+              f"{speed(seq.V_accumulation)} (delta {seq.delta_used:.4g})")
     print(f"wrote {out / 'events.json'}, {out / 'cascade.json'}, {out / 'cascade.png'}, a directory per branch")
     return 0
 

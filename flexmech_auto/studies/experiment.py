@@ -128,6 +128,12 @@ def experiment_cascade(cases: list[ExperimentCase], out: Path, levels: int, inst
     lines = [f"Period-doubling cascade of the 1 in crank between {CASCADE_RPM[0]:g} and {CASCADE_RPM[1]:g} rpm "
              f"(`cascade_1in/`, `cascade_1in_rpm.png`); the paper: \"a period-doubling cascade is expected\" "
              f"near 780 rpm.", ""]
+    # what is not settled first: every change no AUTO run located, with its branch and period
+    unresolved = [(b, u) for b in result.branches for u in b.curve.unresolved]
+    if unresolved:
+        lines += [f"**{len(unresolved)} stability changes not located** (`cascade_1in/cascade.json`, \"unresolved\"):"]
+        lines += [f"- branch {b.number}, period {b.period}: {u.kind} between {rig.rpm_from_V(u.V[0]):.1f} and "
+                  f"{rig.rpm_from_V(u.V[1]):.1f} rpm ({u.reason})" for b, u in unresolved] + [""]
     for b in result.branches:
         flips = [e for e in b.curve.events if e.type == "PD"]
         stable = "stable somewhere" if b.curve.stable.any() else "unstable throughout"
