@@ -31,8 +31,8 @@ def main(out: Path) -> None:
           f"{len(b.fills)} curves added where the loci's arrangement changes: {', '.join(f'{r:.4g}' for r in b.fills)}")
     print(f"{len(b.points)} folds and flips on {len(b.curves)} curves, {len(b.loci)} loci:")
     for locus in b.loci:
-        print(f"  locus {locus.number} ({locus.type}) from {locus.seed.label} of R1 = {locus.seed.R1:g}: "
-              f"R1 {locus.R1.min():.4f} .. {locus.R1.max():.4f}, V {locus.V.min():.4f} .. {locus.V.max():.4f}")
+        print(f"  locus {locus.number} ({locus.type}) from {locus.seed.label} of R1 = {locus.seed.p:g}: "
+              f"R1 {locus.p.min():.4f} .. {locus.p.max():.4f}, V {locus.V.min():.4f} .. {locus.V.max():.4f}")
     kinds = sorted({band.kind for band in b.bands})
     print(f"{len(b.bands)} zones followed along their loci: "
           + ", ".join(f"{sum(band.kind == k for band in b.bands)} {k}" for k in kinds))
@@ -45,7 +45,7 @@ def main(out: Path) -> None:
     print(f"R1 = 0.15: {'-'.join(order)} (paper: {'-'.join(paper)})")
 
     fig, ax = plt.subplots(figsize=(7.5, 5.5))
-    b.plot(ax=ax, label_R1=0.16)
+    b.plot(ax=ax, label_at=0.16)
     ax.set_title("Slider-crank instability zones, M = 2, mu1 = 0.085 (paper Fig. 5)")
     fig.savefig(out / "boundaries.png", dpi=100, bbox_inches="tight")
     for name in ("map/loci.csv", "map/sweep_events.csv", "boundaries.png"):

@@ -27,12 +27,12 @@ def main(out: Path) -> None:
     print(f"{len(b.curves)} curves (seeds at R1 = {', '.join(f'{r:g}' for r in b.seeds)}; added at "
           f"{', '.join(f'{r:.4g}' for r in b.fills)}), {len(b.points)} folds and flips, {len(b.loci)} loci:")
     for locus in b.loci:
-        print(f"  locus {locus.number} ({locus.type}) from {locus.seed.label} of R1 = {locus.seed.R1:g}: "
-              f"R1 {locus.R1.min():.4f} .. {locus.R1.max():.4f}, V {locus.V.min():.4f} .. {locus.V.max():.4f}")
+        print(f"  locus {locus.number} ({locus.type}) from {locus.seed.label} of R1 = {locus.seed.p:g}: "
+              f"R1 {locus.p.min():.4f} .. {locus.p.max():.4f}, V {locus.V.min():.4f} .. {locus.V.max():.4f}")
     kinds = sorted({band.kind for band in b.bands})
     print(f"{len(b.bands)} zones: " + ", ".join(f"{sum(band.kind == k for band in b.bands)} {k}" for k in kinds))
     fig, ax = plt.subplots(figsize=(7.5, 5.5))
-    b.plot(ax=ax, label_R1=0.08)
+    b.plot(ax=ax, label_at=0.08)
     ax.set_title("Four-bar instability zones, R3 = 0.7, R4 = 0.9, M = 2 (paper Fig. 9)")
     fig.savefig(out / "fig9.png", dpi=100, bbox_inches="tight")
     for name in ("map/loci.csv", "map/sweep_events.csv", "fig9.png"):

@@ -34,8 +34,7 @@ from .analysis.zones import Band, map_bands
 from .catalog import catalog_entry, model_name
 from .continuation import rig as rigs, store
 from .continuation.curve import DEFAULT_AMP_MAX, compute_curve
-from .maps.boundaries import (DEFAULT_BOUNDARY_SEEDS, Boundaries, compute_boundaries, crank_length_grid,
-                              seed_crank_lengths)
+from .maps.boundaries import DEFAULT_BOUNDARY_SEEDS, Boundaries, compute_boundaries, map_request, map_seeds, sweep_grid
 from .progress import sink
 from .runner import AutoInstall
 
@@ -132,20 +131,23 @@ class Curve:
 
 @dataclass(frozen=True)
 class BoundaryMap:
-    """Stability boundaries in the (R1, V) plane (paper Figs. 5 and 9).
+    """Stability boundaries in the plane of V and one parameter, `parameter` (paper
+    Figs. 5 and 9: R1; any other, S3, M, ..., alike).
 
     Attributes
     ----------
     loci : list of Locus
-        AUTO's two-parameter continuations (ISW=2) of folds (LP) and flips (PD).
+        AUTO's two-parameter continuations (ISW=2) of folds (LP), flips (PD) and tori
+        (TR), each with its arrays `p` (the parameter), `V` and `amplitude`.
     points : list of BoundaryPoint
-        The folds and flips of every curve, labelled J1, P2, ... along each as the paper does.
+        The folds, flips and tori of every curve, labelled J1, P2, ... along each as the
+        paper does (T1, T2, ... for tori), each at its curve's value `p`.
     bands : list of Band
         The instability zones, each between the two loci that bound it.
     curves : list of Curve
         The seed curves, the curves added between the loci's crossings and any sweep.
     seeds, fills : tuple of float
-        Crank lengths of the seed curves and of the added ones.
+        The parameter's values of the seed curves and of the added ones.
     missed : list of BoundaryPoint
         Events of a cross-checking sweep that lay on no seed locus.
     out : Path or None
@@ -161,7 +163,11 @@ class BoundaryMap:
     out: Path | None = None
     result: Boundaries | None = None     # maps.boundaries' own record (cases, raw files)
 
-    def plot(self, ax=None, label_R1: float | None = None):
+    @property
+    def parameter(self) -> str:     # the parameter the map runs over (R1, S3, M, ...)
+        return self.result.parameter
+
+    def plot(self, ax=None, label_at: float | None = None):
         """The zones shaded between their loci, the loci and the curves' events (paper
         Fig. 5).  Draws on `ax` (default: a new pyplot figure); returns the Axes."""
         from .plotting import draw_boundaries
@@ -170,7 +176,7 @@ class BoundaryMap:
             import matplotlib.pyplot as plt
 
             _, ax = plt.subplots(figsize=(7.5, 5.5))
-        draw_boundaries(ax, self.result, self.bands, label_R1=label_R1)
+        draw_boundaries(ax, self.result, self.bands, label_at=label_at)
         return ax
 
 
@@ -239,27 +245,32 @@ def load_curve(out: str | os.PathLike) -> Curve:
 
 
 @rigs.with_rig(mapped=True)
-def boundaries(model: str, *, R1: tuple[float, float] = (0.01, 0.25), V_min: float = 0.2, V_max: float = 1.4,
-               seeds: int = DEFAULT_BOUNDARY_SEEDS, seed_R1: Sequence[float] | None = None,
+def boundaries(model: str, *, over: tuple | None = None, R1: tuple[float, float] | float | None = None,
+               V_min: float = 0.2, V_max: float = 1.4, seeds: int = DEFAULT_BOUNDARY_SEEDS,
+               seed_at: Sequence[float] | None = None, seed_R1: Sequence[float] | None = None,
                sweep: float | None = None, fill: bool = True, amp_max: float = DEFAULT_AMP_MAX,
                out: str | os.PathLike | None = None, modes: int | None = None, kinematics: str | None = None,
                workers: int | None = None,
                scheduler: str | None = None, progress: Progress = None,
                auto_dir: str | os.PathLike | None = None, **parameters: float) -> BoundaryMap:
-    """The stability boundaries of `model` in the (R1, V) plane.
+    """The stability boundaries of `model` in the plane of V and one of its parameters
+    (the crank length R1 by default).
 
-    AUTO continues the folds and flips of a few seed curves in (V, R1) over the range
-    `R1`; where the loci cross, turn or end between two curves, a curve is added there
+    AUTO continues the folds, flips and tori of a few seed curves in (V, p) over its
+    range; where the loci cross, turn or end between two curves, a curve is added there
     (`fill`), and each instability zone is followed between the loci that bound it.
 
     Parameters
     ----------
-    R1 : (float, float)
-        The crank-length range of the map.
+    over : (str, float, float), optional
+        The parameter of the map and its range, e.g. ``("S3", 1, 10)``; default: R1.
+    R1 : (float, float) or float
+        Without `over`, the crank-length range of the map (default 0.01..0.25, paper
+        Fig. 5); with it, the crank length, a fixed parameter.
     seeds : int
         Seed curves at the middles of that many equal parts of the range; or
-    seed_R1 : sequence of float
-        their crank lengths.
+    seed_at : sequence of float
+        their values of the parameter (`seed_R1`, the same for an R1 map).
     sweep : float, optional
         Also a curve every `sweep` across the range, to cross-check the loci: its
         events on no seed locus are in ``missed`` (each seeds a locus of its own).
@@ -269,7 +280,8 @@ def boundaries(model: str, *, R1: tuple[float, float] = (0.01, 0.25), V_min: flo
     V_min, V_max, amp_max, out, modes, kinematics, progress, auto_dir
         As in `curve`.
     **parameters : float
-        The model's fixed parameters (M, mu1, ...); R1 is the range, V the sweep.
+        The model's fixed parameters (M, mu1, ...); the map's parameter takes a range,
+        V the sweep.
 
     Notes
     -----
@@ -277,37 +289,24 @@ def boundaries(model: str, *, R1: tuple[float, float] = (0.01, 0.25), V_min: flo
     script's main module in each worker: a script that calls this keeps its work under
     ``if __name__ == "__main__":``.
     """
-    try:
-        lo, hi = (float(x) for x in R1)
-    except (TypeError, ValueError):
-        raise ValueError(f"R1 is the crank-length range of the map: give it as R1=(a, b), got {R1!r}") from None
-    if not 0 < lo < hi:
-        raise ValueError(f"R1 takes a range (a, b) with 0 < a < b, got {R1!r}")
-    if "R1" in parameters:
-        raise ValueError("R1 is the range of the map: give it as R1=(a, b)")
-    if seed_R1 is not None:
-        seed_list = [float(r) for r in seed_R1]
-        outside = [r for r in seed_list if not lo <= r <= hi]
-        if not seed_list or outside:
-            raise ValueError(f"seed_R1 must be crank lengths inside the range {lo:g}..{hi:g}, got {list(seed_R1)}")
-    else:
-        if int(seeds) < 1:
-            raise ValueError(f"seeds takes a number of seed curves >= 1, got {seeds}")
-        seed_list = seed_crank_lengths(lo, hi, int(seeds))
-    grid = crank_length_grid(lo, hi, sweep) if sweep is not None else None
+    name = model_name(model, modes, kinematics)
+    parameter, (lo, hi), fixed = map_request(name, over, R1, parameters)
+    if seed_R1 is not None and (seed_at is not None or parameter != "R1"):
+        raise ValueError(f"seed_R1 gives the seeds of a map over R1 (this one is over {parameter}): give seed_at")
+    seed_list = map_seeds(parameter, lo, hi, seeds, seed_at if seed_R1 is None else seed_R1,
+                          "seed_at" if seed_R1 is None else "seed_R1")
+    grid = sweep_grid(lo, hi, sweep) if sweep is not None else None
     where, tmp = _in(out, "boundaries")
     try:
-        result = compute_boundaries(model_name(model, modes, kinematics), parameters, seed_list, V_min, V_max,
-                                    where,
-                                    amp_max=amp_max, workers=workers, install=_install(auto_dir),
-                                    progress=sink(progress), scheduler=scheduler, R1_range=(lo, hi),
-                                    sweep_values=grid, fill=fill)
+        result = compute_boundaries(name, fixed, seed_list, V_min, V_max, where, amp_max=amp_max, workers=workers,
+                                    install=_install(auto_dir), progress=sink(progress), scheduler=scheduler,
+                                    span=(lo, hi), sweep_values=grid, fill=fill, parameter=parameter)
     finally:
         if tmp is not None:
             tmp.cleanup()
-    bands = map_bands(result.curves, result.loci, (lo, hi), (V_min, V_max))
-    dirs = {float(case.R1): case.out for case in result.cases}
-    curves = [Curve(c, dirs.get(float(c.parameters["R1"]))) if tmp is None else Curve(replace(c, raw={}))
+    bands = map_bands(result.curves, result.loci, (lo, hi), (V_min, V_max), parameter)
+    dirs = {float(case.p): case.out for case in result.cases}
+    curves = [Curve(c, dirs.get(float(c.parameters[parameter]))) if tmp is None else Curve(replace(c, raw={}))
               for c in result.curves]
     return BoundaryMap(list(result.loci), list(result.points), bands, curves, tuple(result.seeds),
                        tuple(result.fills), list(result.missed), None if tmp is not None else where, result)

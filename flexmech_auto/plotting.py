@@ -130,8 +130,11 @@ def _finish_amplitude_figure(fig, ax, path: Path, title: str, xlabel: str, ylabe
     return save_figure(fig, path, tight=False)
 
 
-ZONE_COLORS = {"jump": "#f4a6a6", "period doubling": "#a6c8f4", "mixed": "#d0d0d0"}
-LOCUS_COLORS = {"LP": "tab:red", "PD": "tab:blue"}
+ZONE_COLORS = {"jump": "#f4a6a6", "period doubling": "#a6c8f4", "torus": "#a6e0b0", "mixed": "#d0d0d0"}
+LOCUS_COLORS = {"LP": "tab:red", "PD": "tab:blue", "TR": "tab:green"}
+# The events of a map, their markers and the words of their loci in the legend.
+LOCUS_MARKERS = {"LP": "v", "PD": "s", "TR": "D"}
+LOCUS_WORDS = {"LP": "J: fold (jump) locus", "PD": "P: period-doubling locus", "TR": "T: torus locus"}
 
 
 def _label_offsets(points) -> list[tuple[int, int]]:
@@ -149,62 +152,70 @@ def _label_offsets(points) -> list[tuple[int, int]]:
     return offsets
 
 
-def plot_boundaries(boundaries, bands, path: Path, title: str, label_R1: float | None = None) -> Path:
+def plot_boundaries(boundaries, bands, path: Path, title: str, label_at: float | None = None) -> Path:
     """`draw_boundaries` on a figure of its own, with `title`, written to `path`."""
     fig = Figure(figsize=(7.5, 5.5))
     ax = fig.subplots()
-    draw_boundaries(ax, boundaries, bands, label_R1)
+    draw_boundaries(ax, boundaries, bands, label_at)
     ax.set_title(title)
     return save_figure(fig, path)
 
 
-def draw_boundaries(ax, boundaries, bands, label_R1: float | None = None) -> None:
-    """Instability zones in the (V, R1) plane (paper Fig. 5): loci as lines (J: folds,
-    P: period doublings), each zone shaded by kind between the loci that bound it
-    (`analysis.zones.follow_zones`), the seed curves' crank lengths as thin lines with
-    their events, the events of the further curves as small markers, and the events of
-    the curve nearest `label_R1` labelled."""
+def draw_boundaries(ax, boundaries, bands, label_at: float | None = None) -> None:
+    """Instability zones in the plane of V and the map's parameter p
+    (`boundaries.parameter`, named on the axis by `boundaries.label`; paper Fig. 5: R1):
+    loci as lines (J: folds, P: period doublings, T: tori), each zone shaded by kind
+    between the loci that bound it (`analysis.zones.follow_zones`), the seed curves'
+    values of p as thin lines with their events, the events of the further curves as
+    small markers, and the events of the curve nearest `label_at` labelled."""
     for band in bands:
-        ax.fill_betweenx(band.R1, band.V_low, band.V_high, color=ZONE_COLORS[band.kind], lw=0)
+        ax.fill_betweenx(band.p, band.V_low, band.V_high, color=ZONE_COLORS[band.kind], lw=0)
     for locus in boundaries.loci:
-        ax.plot(locus.V, locus.R1, color=LOCUS_COLORS[locus.type], lw=1.4)
+        ax.plot(locus.V, locus.p, color=LOCUS_COLORS[locus.type], lw=1.4)
     seeds = set(getattr(boundaries, "seeds", ()) or ())
     for r in sorted(seeds):
         ax.axhline(r, color="0.55", lw=0.6, ls=":")
-    for kind, marker in (("LP", "v"), ("PD", "s")):
-        seeded = [p for p in boundaries.points if p.type == kind and (not seeds or p.R1 in seeds)]
-        swept = [p for p in boundaries.points if p.type == kind and seeds and p.R1 not in seeds]
-        ax.plot([p.V for p in seeded], [p.R1 for p in seeded], marker, color=LOCUS_COLORS[kind], mfc="none", ms=5,
+    for kind, marker in LOCUS_MARKERS.items():
+        seeded = [p for p in boundaries.points if p.type == kind and (not seeds or p.p in seeds)]
+        swept = [p for p in boundaries.points if p.type == kind and seeds and p.p not in seeds]
+        ax.plot([p.V for p in seeded], [p.p for p in seeded], marker, color=LOCUS_COLORS[kind], mfc="none", ms=5,
                 mew=1.3, ls="none")
-        ax.plot([p.V for p in swept], [p.R1 for p in swept], marker, color=LOCUS_COLORS[kind], mfc="none", ms=3,
+        ax.plot([p.V for p in swept], [p.p for p in swept], marker, color=LOCUS_COLORS[kind], mfc="none", ms=3,
                 mew=0.7, alpha=0.8, ls="none")
-    R1s = sorted({p.R1 for p in boundaries.points} | seeds)
-    if label_R1 is not None and R1s:
-        nearest = min(R1s, key=lambda r: abs(r - label_R1))
-        on_curve = [p for p in boundaries.points if p.R1 == nearest]
+    values = sorted({p.p for p in boundaries.points} | seeds)
+    if label_at is not None and values:
+        nearest = min(values, key=lambda r: abs(r - label_at))
+        on_curve = [p for p in boundaries.points if p.p == nearest]
         for p, offset in zip(on_curve, _label_offsets(on_curve)):
-            ax.annotate(p.label, (p.V, p.R1), textcoords="offset points", xytext=offset, fontsize=7)
+            ax.annotate(p.label, (p.V, p.p), textcoords="offset points", xytext=offset, fontsize=7)
+    drawn = {b.kind for b in bands} | {"jump", "period doubling", "mixed"}
     for kind, color in ZONE_COLORS.items():
-        ax.fill_between([], [], [], color=color, label=f"{kind} zone (unstable period-1)")
-    ax.plot([], [], color=LOCUS_COLORS["LP"], label="J: fold (jump) locus, AUTO ISW=2")
-    ax.plot([], [], color=LOCUS_COLORS["PD"], label="P: period-doubling locus, AUTO ISW=2")
+        if kind in drawn:
+            ax.fill_between([], [], [], color=color, label=f"{kind} zone (unstable period-1)")
+    for kind in LOCUS_MARKERS:
+        if kind != "TR" or any(x.type == kind for x in list(boundaries.loci) + list(boundaries.points)):
+            ax.plot([], [], color=LOCUS_COLORS[kind], label=f"{LOCUS_WORDS[kind]}, AUTO ISW=2")
     if seeds:
         ax.plot([], [], "v", color="0.3", mfc="none", ms=5, ls=":", lw=0.6, label="seed curves and their events")
-        if any(p.R1 not in seeds for p in boundaries.points):
+        if any(p.p not in seeds for p in boundaries.points):
             fills = set(getattr(boundaries, "fills", ()) or ())
-            kinds = {"fill" if p.R1 in fills else "sweep" for p in boundaries.points if p.R1 not in seeds}
+            kinds = {"fill" if p.p in fills else "sweep" for p in boundaries.points if p.p not in seeds}
             words = {"fill": "curves added between the loci's crossings", "sweep": "the cross-check sweep"}
             ax.plot([], [], "v", color="0.3", mfc="none", ms=3, ls="none",
                     label="events of " + " and ".join(words[k] for k in sorted(kinds)))
     else:
         ax.plot([], [], "v", color="0.3", mfc="none", ls="none", label="sweep events")
     ax.set_xlabel("non-dimensional crank speed V")
-    ax.set_ylabel("non-dimensional crank length R1 = a / L")
+    ax.set_ylabel(boundaries.label or boundaries.parameter)
     V_low = [float(np.min(b.V_low)) for b in bands] + [float(np.min(l.V)) for l in boundaries.loci]
     if V_low:
         ax.set_xlim(min(V_low) * 0.95, None)
-    R1_top = [float(np.max(b.R1)) for b in bands] + [float(np.max(l.R1)) for l in boundaries.loci] + R1s
-    ax.set_ylim(0, max(R1_top) * 1.03 if R1_top else None)
+    top = [float(np.max(b.p)) for b in bands] + [float(np.max(l.p)) for l in boundaries.loci] + values
+    bottom = [float(np.min(b.p)) for b in bands] + [float(np.min(l.p)) for l in boundaries.loci] + values
+    if top:
+        # from 0 for a positive parameter (Fig. 5), else from the lowest value drawn
+        low = 0.0 if min(bottom) >= 0 else min(bottom) - 0.03 * (max(top) - min(bottom))
+        ax.set_ylim(low, max(top) + 0.03 * (max(top) - low))
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, loc="upper right")
 

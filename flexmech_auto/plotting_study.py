@@ -51,17 +51,17 @@ def plot_curve_panels(panels, path: Path, title: str, ncols: int = 2) -> Path:
     return save_figure(fig, path)
 
 
-def plot_boundary_panels(maps, path: Path, title: str, label_R1: float | None = None,
-                         V_range: tuple | None = None, R1_range: tuple | None = None) -> Path:
+def plot_boundary_panels(maps, path: Path, title: str, label_at: float | None = None,
+                         V_range: tuple | None = None, p_range: tuple | None = None) -> Path:
     """`plotting.draw_boundaries` of every map of `maps`, each ``(panel title,
-    boundaries, bands)``, side by side on the same V and R1 axes (`V_range` and
-    `R1_range` when given, else all that is drawn), with one legend below."""
+    boundaries, bands)``, side by side on the same axes of V and the maps' parameter
+    (`V_range` and `p_range` when given, else all that is drawn), with one legend below."""
     n = max(len(maps), 1)
     fig = Figure(figsize=(5.6 * n, 6.4), layout="constrained")
     axes = fig.subplots(1, n, squeeze=False, sharex=True, sharey=True)[0]
     limits = []
     for ax, (panel_title, boundaries, bands) in zip(axes, maps):
-        draw_boundaries(ax, boundaries, bands, label_R1)
+        draw_boundaries(ax, boundaries, bands, label_at)
         ax.set_title(panel_title, fontsize=10)
         limits.append((ax.get_xlim(), ax.get_ylim()))
     handles, labels = axes[0].get_legend_handles_labels()
@@ -72,7 +72,7 @@ def plot_boundary_panels(maps, path: Path, title: str, label_R1: float | None = 
         ax.set_ylabel("")
     if limits:
         axes[0].set_xlim(V_range or (min(x[0][0] for x in limits), max(x[0][1] for x in limits)))
-        axes[0].set_ylim(R1_range or (0, max(x[1][1] for x in limits)))
+        axes[0].set_ylim(p_range or (min(x[1][0] for x in limits), max(x[1][1] for x in limits)))
     fig.legend(handles, labels, loc="outside lower center", ncol=3, fontsize=8, frameon=False)
     fig.suptitle(title)
     return save_figure(fig, path)

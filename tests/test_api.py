@@ -49,5 +49,5 @@ def test_slider_crank_boundary_map_of_two_seed_curves_in_memory(auto_install):
     assert b.seeds == (0.04, 0.05) and b.fills == () and b.out is None
     assert "LP" in [l.type for l in b.loci] and len(b.curves) == 2
     # the jump zone between the two folds of the locus, followed over the whole range
-    assert any(band.kind == "jump" and band.R1[0] <= 0.035 and band.R1[-1] >= 0.055 for band in b.bands)
-    assert b.plot().get_ylabel().startswith("non-dimensional crank length")
+    assert any(band.kind == "jump" and band.p[0] <= 0.035 and band.p[-1] >= 0.055 for band in b.bands)
+    assert b.parameter == "R1" and b.plot().get_ylabel() == "crank length over rod length, R1 = a / L"

@@ -183,9 +183,9 @@ def test_slider_crank_boundaries_api_with_exact_kinematics_follows_the_exact_fol
     folds = b.curves[0].data.events_of("LP")
     assert len(folds) == 1 and abs(folds[0].V - EXACT_FOLD) < DECIMALS_4, folds   # simplified: 0.8034
     (locus,) = b.loci
-    order = np.argsort(locus.R1)
-    assert locus.type == "LP" and locus.R1.min() < 0.036 and locus.R1.max() > 0.044
-    assert abs(np.interp(0.04, locus.R1[order], locus.V[order]) - EXACT_FOLD) < DECIMALS_4
+    order = np.argsort(locus.p)
+    assert locus.type == "LP" and locus.p.min() < 0.036 and locus.p.max() > 0.044
+    assert abs(np.interp(0.04, locus.p[order], locus.V[order]) - EXACT_FOLD) < DECIMALS_4
 
 
 @pytest.mark.auto

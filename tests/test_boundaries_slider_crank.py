@@ -52,7 +52,7 @@ def test_slider_crank_boundaries_write_loci_and_sweep_tables(boundaries):
     out, result = boundaries
     loci = (out / "loci.csv").read_text().splitlines()
     assert loci[0] == "locus,type,R1,V,amplitude"
-    assert len(loci) - 1 == sum(len(l.R1) for l in result.loci)
+    assert len(loci) - 1 == sum(len(l.p) for l in result.loci)
     events = (out / "sweep_events.csv").read_text().splitlines()
     assert events[0] == "R1,label,type,V,amplitude" and len(events) - 1 == len(result.points)
     # the R1 = 0.04 curve labels its events as the paper does: J1 (jump 0.8034), then P3

@@ -17,7 +17,7 @@ import pytest
 
 from flexmech_auto.analysis.boundaries import unstable_zones
 from flexmech_auto.analysis.zones import _edge, follow_zones
-from flexmech_auto.maps.boundaries import compute_boundaries, seed_crank_lengths
+from flexmech_auto.maps.boundaries import compute_boundaries, seed_values
 
 pytestmark = [pytest.mark.auto, pytest.mark.slow]
 
@@ -37,9 +37,9 @@ ZONE_TOL = 5e-3
 def maps(auto_install, tmp_path_factory):
     sweep = compute_boundaries("slider_crank", VALUES, GRID, *V_RANGE, tmp_path_factory.mktemp("sweep"), workers=2,
                                install=auto_install, progress=None, fill=False)
-    seeds = compute_boundaries("slider_crank", VALUES, seed_crank_lengths(*R1_RANGE), *V_RANGE,
+    seeds = compute_boundaries("slider_crank", VALUES, seed_values(*R1_RANGE), *V_RANGE,
                                tmp_path_factory.mktemp("seeds"), workers=2, install=auto_install, progress=None,
-                               R1_range=R1_RANGE)
+                               span=R1_RANGE)
     return sweep, seeds
 
 
@@ -53,9 +53,9 @@ def _distances(points: np.ndarray, polyline: np.ndarray) -> np.ndarray:
 def _worst(loci, others) -> float:
     worst = 0.0
     for locus in loci:
-        pts = np.column_stack([locus.R1, locus.V])
+        pts = np.column_stack([locus.p, locus.V])
         pts = pts[(pts[:, 0] > R1_RANGE[0] + 1e-3) & (pts[:, 0] < R1_RANGE[1] - 1e-3)]
-        same = [np.column_stack([o.R1, o.V]) for o in others if o.type == locus.type and len(o.R1) > 1]
+        same = [np.column_stack([o.p, o.V]) for o in others if o.type == locus.type and len(o.p) > 1]
         assert same, f"no {locus.type} locus in the other map"
         worst = max(worst, float(np.max(np.min([_distances(pts, q) for q in same], axis=0))))
     return worst
@@ -84,7 +84,7 @@ def _covers(V: np.ndarray, intervals) -> np.ndarray:
 
 def test_slider_crank_zones_followed_along_the_loci_match_every_sweep_curve(maps):
     sweep, seeds = maps
-    zones = [z for c in seeds.curves for z in unstable_zones(c)]
+    zones = [z for c in seeds.curves for z in unstable_zones(c, "R1")]
     bands = [b for b in follow_zones(zones, seeds.loci, R1_RANGE, V_RANGE) if b.bounds != (None, None)]
     V = np.linspace(*V_RANGE, 120001)
     dV = V[1] - V[0]
@@ -93,14 +93,14 @@ def test_slider_crank_zones_followed_along_the_loci_match_every_sweep_curve(maps
         r = float(curve.parameters["R1"])
         if not R1_RANGE[0] < r < R1_RANGE[1]:
             continue
-        own = unstable_zones(curve)
+        own = unstable_zones(curve, "R1")
         truth = _covers(V, [[z.V_low, z.V_high] for z in own])
         # the speeds of a zone with an end no locus bounds are not compared
         strips = _covers(V, [[z.V_low, z.V_high] for z in own
                              if _edge(z.low, z.V_low, sweep.loci, V_RANGE) is None
                              or _edge(z.high, z.V_high, sweep.loci, V_RANGE) is None])
-        got = _covers(V, [[float(np.interp(r, b.R1, b.V_low)), float(np.interp(r, b.R1, b.V_high))]
-                          for b in bands if b.R1[0] <= r <= b.R1[-1]])
+        got = _covers(V, [[float(np.interp(r, b.p, b.V_low)), float(np.interp(r, b.p, b.V_high))]
+                          for b in bands if b.p[0] <= r <= b.p[-1]])
         difference = np.sum((truth != got) & ~strips) * dV
         assert difference < ZONE_TOL, (f"R1 = {r:g}: {difference:.4f} of V differs; sweep curve's zones "
                                        f"{[(z.V_low, z.V_high) for z in own]}")

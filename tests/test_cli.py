@@ -73,14 +73,14 @@ def test_slider_crank_curve_command_writes_csv_json_png_and_raw_files(auto_insta
 
 
 def test_crank_length_sweep_grid_never_passes_its_upper_end():
-    from flexmech_auto.maps.boundaries import crank_length_grid
-    assert crank_length_grid(0.01, 0.27, 0.1) == [0.01, 0.11, 0.21]
-    assert crank_length_grid(0.01, 0.05, 0.01) == [0.01, 0.02, 0.03, 0.04, 0.05]
+    from flexmech_auto.maps.boundaries import sweep_grid
+    assert sweep_grid(0.01, 0.27, 0.1) == [0.01, 0.11, 0.21]
+    assert sweep_grid(0.01, 0.05, 0.01) == [0.01, 0.02, 0.03, 0.04, 0.05]
 
 
 @pytest.mark.parametrize("args, words", [
     (["--R1", "0.01:0.25:0.01"], ["--R1", "a:b", "--sweep STEP"]),     # the old grid form points to --sweep
-    (["--R1", "0.2:0.1"], ["--R1", "0 < a < b"]),
+    (["--R1", "0.2:0.1"], ["--R1", "a < b"]),
     (["--seeds", "0"], ["--seeds", ">= 1"]),
     (["--seed-R1", "0.04,0.5"], ["--seed-R1", "0.5", "outside"]),
     (["--sweep", "0"], ["--sweep", "step > 0"]),

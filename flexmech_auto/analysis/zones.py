@@ -1,11 +1,12 @@
-"""Instability zones of the (R1, V) plane bounded by the loci (the shading of paper Fig. 5).
+"""Instability zones of the (p, V) plane bounded by the loci (the shading of paper Fig. 5),
+p the map's parameter (R1 there; S3, M, ... alike).
 
-A zone of one resonance curve (`boundaries.unstable_zones`) runs, at the curve's crank
-length R1, from one event to another: a fold (J) or a period doubling (P), each on a
-locus that AUTO continued in (R1, V).  Followed along those two loci, the zone becomes a
-band of the plane bounded by them, for as long as
+A zone of one resonance curve (`boundaries.unstable_zones`) runs, at the curve's value p
+of the parameter, from one event to another: a fold (J), a period doubling (P) or a torus
+bifurcation (T), each on a locus that AUTO continued in (p, V).  Followed along those two
+loci, the zone becomes a band of the plane bounded by them, for as long as
 
-* both loci go on in R1 on the same side (a locus turning in R1, at a cusp, closes the
+* both loci go on in p on the same side (a locus turning in p, at a cusp, closes the
   band there: the two folds of a jump zone meet at the cusp);
 * no other locus enters or leaves the band (the count of locus crossings strictly inside
   it stays what it is at the seed curve): there the stability of the band can change,
@@ -14,7 +15,7 @@ band of the plane bounded by them, for as long as
 An end at the sweep's V_min or V_max (the curve leaves the range while unstable) is
 followed as that constant speed.  An end that is neither an event on a locus nor the
 range's edge cannot be followed (the curve's piece ends at the amplitude stop there);
-such a zone keeps a strip at its own crank length, halfway to the neighbouring curves.
+such a zone keeps a strip at its own value of p, halfway to the neighbouring curves.
 
 Pure data: nothing here runs AUTO.
 """
@@ -28,7 +29,7 @@ import numpy as np
 from .boundaries import BoundaryPoint, Locus, Zone, locus_of, unstable_zones
 from .geometry import nearest_segment
 
-# Crank lengths at which a band is followed: this many steps over the R1 range.
+# Values of p at which a band is followed: this many steps over the map's range.
 FOLLOW_STEPS = 400
 # Bisections that locate where a band's crossings change, between two grid points.
 BISECT_STEPS = 30
@@ -36,21 +37,21 @@ BISECT_STEPS = 30
 EDGE_TOL = 1e-6
 # A locus passes through a zone's end event within this (relative, `distance_to_locus`).
 END_TOL = 2e-3
-# A locus ending this close (a fraction of the R1 range) to the range's end reaches it.
+# A locus ending this close (a fraction of the p range) to the range's end reaches it.
 RANGE_END_TOL = 1e-4
 # Half-height of the strip of a zone that cannot be followed and has no neighbouring
-# curve, as a fraction of the R1 range.
+# curve, as a fraction of the p range.
 STRIP = 0.005
 
 
 @dataclass(frozen=True)
 class Band:
-    """An instability zone followed along its loci: for each crank length R1[k]
-    (ascending) it spans V_low[k] <= V <= V_high[k].  `bounds` names its two edges
+    """An instability zone followed along its loci: for each value p[k] of the map's
+    parameter (ascending) it spans V_low[k] <= V <= V_high[k].  `bounds` names its two edges
     (a locus branch or a constant speed); `zone` is the curve's zone it grew from."""
 
     kind: str
-    R1: np.ndarray
+    p: np.ndarray
     V_low: np.ndarray
     V_high: np.ndarray
     bounds: tuple
@@ -59,26 +60,26 @@ class Band:
 
 @dataclass(frozen=True)
 class _Edge:
-    """One edge of a band: a stretch of a locus on which R1 is monotone (R1 ascending),
-    or a constant speed (`R1` spanning everything)."""
+    """One edge of a band: a stretch of a locus on which p is monotone (p ascending),
+    or a constant speed (`p` spanning everything)."""
 
     key: tuple
-    R1: np.ndarray
+    p: np.ndarray
     V: np.ndarray
     locus: int | None = None      # the locus number, and its points first..last of the stretch
     first: int = 0
     last: int = 0
 
     def at(self, r) -> np.ndarray:
-        return np.interp(r, self.R1, self.V)
+        return np.interp(r, self.p, self.V)
 
     @property
     def lo(self) -> float:
-        return float(self.R1[0])
+        return float(self.p[0])
 
     @property
     def hi(self) -> float:
-        return float(self.R1[-1])
+        return float(self.p[-1])
 
 
 def _constant(V: float) -> _Edge:
@@ -86,13 +87,13 @@ def _constant(V: float) -> _Edge:
 
 
 def _branch(locus: Locus, point: BoundaryPoint) -> _Edge | None:
-    """The stretch of `locus` through `point` on which R1 is monotone."""
-    R1, V = np.asarray(locus.R1, float), np.asarray(locus.V, float)
-    if len(R1) < 2:
+    """The stretch of `locus` through `point` on which p is monotone."""
+    P, V = np.asarray(locus.p, float), np.asarray(locus.V, float)
+    if len(P) < 2:
         return None
-    sr, sv = max(abs(point.R1), 1e-12), max(abs(point.V), 1e-12)
-    i = nearest_segment(R1 / sr, V / sv, (point.R1 / sr, point.V / sv))
-    steps = np.sign(np.diff(R1))
+    sr, sv = max(abs(point.p), 1e-12), max(abs(point.V), 1e-12)
+    i = nearest_segment(P / sr, V / sv, (point.p / sr, point.V / sv))
+    steps = np.sign(np.diff(P))
     d = steps[i]
     if d == 0:
         return None
@@ -101,7 +102,7 @@ def _branch(locus: Locus, point: BoundaryPoint) -> _Edge | None:
         j -= 1
     while k + 1 < len(steps) and steps[k + 1] == d:
         k += 1
-    r, v = R1[j:k + 2], V[j:k + 2]
+    r, v = P[j:k + 2], V[j:k + 2]
     if d < 0:
         r, v = r[::-1], v[::-1]
     return _Edge(("locus", locus.number, j, k + 1), r, v, locus.number, j, k + 1)
@@ -120,30 +121,30 @@ def _edge(end: BoundaryPoint | None, V: float, loci: list[Locus], V_range: tuple
 
 
 def _inside(loci: list[Locus], r: float, low: _Edge, high: _Edge) -> int:
-    """How many times the loci cross the line R1 = r strictly between the two edges,
+    """How many times the loci cross the line p = r strictly between the two edges,
     the edges' own stretches left out."""
     vl, vh = float(low.at(r)), float(high.at(r))
     n = 0
     for locus in loci:
-        R1, V = np.asarray(locus.R1, float), np.asarray(locus.V, float)
-        straddle = np.flatnonzero((R1[:-1] - r) * (R1[1:] - r) < 0)
+        P, V = np.asarray(locus.p, float), np.asarray(locus.V, float)
+        straddle = np.flatnonzero((P[:-1] - r) * (P[1:] - r) < 0)
         for i in straddle:
             if any(e.locus == locus.number and e.first <= i < e.last for e in (low, high)):
                 continue
-            v = V[i] + (r - R1[i]) / (R1[i + 1] - R1[i]) * (V[i + 1] - V[i])
+            v = V[i] + (r - P[i]) / (P[i + 1] - P[i]) * (V[i + 1] - V[i])
             n += vl < v < vh
     return n
 
 
-def _follow(zone: Zone, low: _Edge, high: _Edge, loci: list[Locus], R1_range: tuple[float, float]) -> np.ndarray:
-    """The crank lengths (ascending) the band spans: from the zone's R1 both ways, on the
+def _follow(zone: Zone, low: _Edge, high: _Edge, loci: list[Locus], p_range: tuple[float, float]) -> np.ndarray:
+    """The values of p (ascending) the band spans: from the zone's p both ways, on the
     FOLLOW_STEPS grid and to the edges' ends, while the band keeps its inner crossings."""
-    lo, hi = max(R1_range[0], low.lo, high.lo), min(R1_range[1], low.hi, high.hi)
+    lo, hi = max(p_range[0], low.lo, high.lo), min(p_range[1], low.hi, high.hi)
     # AUTO stops a locus at the range's end to within its tolerance: that is the end
-    pad = RANGE_END_TOL * (R1_range[1] - R1_range[0])
-    lo = R1_range[0] if lo < R1_range[0] + pad else lo
-    hi = R1_range[1] if hi > R1_range[1] - pad else hi
-    r0 = zone.R1
+    pad = RANGE_END_TOL * (p_range[1] - p_range[0])
+    lo = p_range[0] if lo < p_range[0] + pad else lo
+    hi = p_range[1] if hi > p_range[1] - pad else hi
+    r0 = zone.p
     if not lo <= r0 <= hi:
         return np.array([r0])
     count = _inside(loci, r0, low, high)
@@ -151,7 +152,7 @@ def _follow(zone: Zone, low: _Edge, high: _Edge, loci: list[Locus], R1_range: tu
     def keeps(r) -> bool:
         return bool(low.at(r) <= high.at(r)) and _inside(loci, r, low, high) == count
 
-    grid = np.linspace(R1_range[0], R1_range[1], FOLLOW_STEPS + 1)
+    grid = np.linspace(p_range[0], p_range[1], FOLLOW_STEPS + 1)
     kept = [r0]
     for direction, stop in ((+1, hi), (-1, lo)):
         steps = grid[grid > r0] if direction > 0 else grid[grid < r0][::-1]
@@ -172,59 +173,60 @@ def _follow(zone: Zone, low: _Edge, high: _Edge, loci: list[Locus], R1_range: tu
     return np.unique(kept)
 
 
-def _strip(zone: Zone, curve_R1: list[float], R1_range: tuple[float, float]) -> np.ndarray:
-    """The crank lengths of a zone that cannot be followed: its own, widened halfway to
+def _strip(zone: Zone, curve_p: list[float], p_range: tuple[float, float]) -> np.ndarray:
+    """The values of p of a zone that cannot be followed: its own, widened halfway to
     the neighbouring curves (so that such zones of a sweep tile as its curves do), or
     by STRIP of the range where it has no neighbour."""
-    others = sorted(r for r in set(curve_R1) if r != zone.R1)
-    below = [zone.R1 - r for r in others if r < zone.R1]
-    above = [r - zone.R1 for r in others if r > zone.R1]
-    default = STRIP * (R1_range[1] - R1_range[0])
+    others = sorted(r for r in set(curve_p) if r != zone.p)
+    below = [zone.p - r for r in others if r < zone.p]
+    above = [r - zone.p for r in others if r > zone.p]
+    default = STRIP * (p_range[1] - p_range[0])
     down = 0.5 * min(below) if below else (0.5 * min(above) if above else default)
     up = 0.5 * min(above) if above else down
-    return np.array([max(zone.R1 - down, R1_range[0]), min(zone.R1 + up, R1_range[1])])
+    return np.array([max(zone.p - down, p_range[0]), min(zone.p + up, p_range[1])])
 
 
-def follow_zones(zones: list[Zone], loci: list[Locus], R1_range: tuple[float, float],
-                 V_range: tuple[float, float], curve_R1: list[float] | None = None) -> list[Band]:
+def follow_zones(zones: list[Zone], loci: list[Locus], p_range: tuple[float, float],
+                 V_range: tuple[float, float], curve_p: list[float] | None = None) -> list[Band]:
     """The bands of the zones of several curves, each band once (zones of two curves that
     follow the same edges with the same crossings inside give one band).  A zone that
-    cannot be followed is drawn at its own crank length, widened halfway to the nearest
-    of `curve_R1` (the crank lengths of every curve of the map; default: the zones')."""
+    cannot be followed is drawn at its own value of p, widened halfway to the nearest
+    of `curve_p` (the values of p of every curve of the map; default: the zones')."""
     bands, seen = [], set()
-    curve_R1 = list(curve_R1) if curve_R1 is not None else [z.R1 for z in zones]
+    curve_p = list(curve_p) if curve_p is not None else [z.p for z in zones]
     for zone in zones:
         low = _edge(zone.low, zone.V_low, loci, V_range)
         high = _edge(zone.high, zone.V_high, loci, V_range)
         if low is None or high is None or low.key == high.key and low.locus is None:
-            r = _strip(zone, curve_R1, R1_range)
+            r = _strip(zone, curve_p, p_range)
             bands.append(Band(zone.kind, r, np.full(2, zone.V_low), np.full(2, zone.V_high), (None, None), zone))
             continue
-        key = (low.key, high.key, _inside(loci, zone.R1, low, high))
+        key = (low.key, high.key, _inside(loci, zone.p, low, high))
         if key in seen:
             continue
         seen.add(key)
-        r = _follow(zone, low, high, loci, R1_range)
+        r = _follow(zone, low, high, loci, p_range)
         if len(r) < 2:
-            r = _strip(zone, curve_R1, R1_range)
+            r = _strip(zone, curve_p, p_range)
             bands.append(Band(zone.kind, r, np.full(2, zone.V_low), np.full(2, zone.V_high), (low.key, high.key), zone))
             continue
         bands.append(Band(zone.kind, r, low.at(r), high.at(r), (low.key, high.key), zone))
     return bands
 
 
-def map_bands(curves: list, loci: list[Locus], R1_range: tuple[float, float],
-              V_range: tuple[float, float]) -> list[Band]:
-    """The bands of a boundary map: every zone of its curves (`unstable_zones`),
-    followed along `loci`, strips widened between the curves' crank lengths."""
-    zones = [z for c in curves for z in unstable_zones(c)]
-    return follow_zones(zones, loci, R1_range, V_range, [float(c.parameters["R1"]) for c in curves])
+def map_bands(curves: list, loci: list[Locus], p_range: tuple[float, float],
+              V_range: tuple[float, float], parameter: str) -> list[Band]:
+    """The bands of a boundary map over `parameter`: every zone of its curves
+    (`unstable_zones`), followed along `loci`, strips widened between the curves'
+    values of the parameter."""
+    zones = [z for c in curves for z in unstable_zones(c, parameter)]
+    return follow_zones(zones, loci, p_range, V_range, [float(c.parameters[parameter]) for c in curves])
 
 
 def _segment_crossings(a: Locus, b: Locus) -> np.ndarray:
-    """R1 of every point where the polylines of two loci cross in the (R1, V) plane."""
-    p = np.column_stack([a.R1, a.V]).astype(float)
-    q = np.column_stack([b.R1, b.V]).astype(float)
+    """p of every point where the polylines of two loci cross in the (p, V) plane."""
+    p = np.column_stack([a.p, a.V]).astype(float)
+    q = np.column_stack([b.p, b.V]).astype(float)
     if len(p) < 2 or len(q) < 2:
         return np.zeros(0)
     p0, d1 = p[:-1, None, :], np.diff(p, axis=0)[:, None, :]
@@ -243,36 +245,36 @@ def _segment_crossings(a: Locus, b: Locus) -> np.ndarray:
     return p0[i, 0, 0] + t[i, j] * d1[i, 0, 0]
 
 
-def breakpoints(loci: list[Locus], R1_range: tuple[float, float]) -> np.ndarray:
-    """The crank lengths inside `R1_range` where the arrangement of the loci changes: two
-    loci cross, a locus turns in R1 (a cusp), or a locus ends short of the range's edge.
+def breakpoints(loci: list[Locus], p_range: tuple[float, float]) -> np.ndarray:
+    """The values of p inside `p_range` where the arrangement of the loci changes: two
+    loci cross, a locus turns in p (a cusp), or a locus ends short of the range's edge.
     Between two neighbouring breakpoints every band keeps its crossings, so that one
     curve there tells the zones of the whole interval (sorted, unique)."""
-    lo, hi = R1_range
+    lo, hi = p_range
     pad = 1e-4 * (hi - lo)          # a locus stopped by AUTO at the range's edge ends within this
     out = []
     for k, a in enumerate(loci):
-        R1 = np.asarray(a.R1, float)
-        if len(R1) == 0:
+        P = np.asarray(a.p, float)
+        if len(P) == 0:
             continue
-        steps = np.sign(np.diff(R1))
+        steps = np.sign(np.diff(P))
         steps = steps[steps != 0]
-        turns = np.flatnonzero(np.diff(np.sign(np.diff(R1))) != 0) + 1 if len(steps) > 1 else []
-        out += [R1[i] for i in turns if np.sign(R1[i] - R1[i - 1]) != np.sign(R1[i + 1] - R1[i]) != 0]
-        out += [R1[0], R1[-1]]
+        turns = np.flatnonzero(np.diff(np.sign(np.diff(P))) != 0) + 1 if len(steps) > 1 else []
+        out += [P[i] for i in turns if np.sign(P[i] - P[i - 1]) != np.sign(P[i + 1] - P[i]) != 0]
+        out += [P[0], P[-1]]
         for b in loci[k:]:
             out += list(_segment_crossings(a, b))
     r = np.array([x for x in out if lo + pad < x < hi - pad])
     return np.unique(np.round(r, 10)) if len(r) else np.zeros(0)
 
 
-def uncovered(loci: list[Locus], curve_R1: list[float], R1_range: tuple[float, float],
+def uncovered(loci: list[Locus], curve_p: list[float], p_range: tuple[float, float],
               min_gap: float) -> list[float]:
-    """Crank lengths for further curves: the middle of every interval between the loci's
+    """Values of p for further curves: the middle of every interval between the loci's
     breakpoints (and the range's ends) that is wider than `min_gap` and holds no curve."""
-    lo, hi = R1_range
-    edges = np.concatenate([[lo], breakpoints(loci, R1_range), [hi]])
-    curves = np.asarray(sorted(curve_R1), float)
+    lo, hi = p_range
+    edges = np.concatenate([[lo], breakpoints(loci, p_range), [hi]])
+    curves = np.asarray(sorted(curve_p), float)
     wanted = []
     for a, b in zip(edges[:-1], edges[1:]):
         if b - a <= min_gap:

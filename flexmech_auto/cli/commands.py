@@ -122,69 +122,87 @@ def _warn_unresolved(curve, where: str = "") -> None:
               f"(amplitude {u.amplitude[0]:.4g} to {u.amplitude[1]:.4g}) was not located: {u.reason}", file=sys.stderr)
 
 
-def _parse_range(text: str) -> tuple[float, float]:
-    """``a:b`` -> (a, b), the crank-length range of a boundary map."""
+def _parse_range(text: str, option: str = "--R1") -> tuple[float, float]:
+    """``a:b`` -> (a, b), the range of a boundary map's parameter given by `option`."""
     parts = text.split(":")
     try:
         nums = [float(x) for x in parts]
     except ValueError:
-        raise ValueError(f"--R1 takes a range a:b, got {text!r}") from None
+        raise ValueError(f"{option} takes a range a:b, got {text!r}") from None
     if len(nums) == 3:
-        raise ValueError(f"--R1 takes the range a:b (got {text!r}); for curves every STEP across it, "
+        raise ValueError(f"{option} takes the range a:b (got {text!r}); for curves every STEP across it, "
                          f"add --sweep STEP")
-    if len(nums) != 2 or not 0 < nums[0] < nums[1]:
-        raise ValueError(f"--R1 takes a range a:b with 0 < a < b, got {text!r}")
+    if len(nums) != 2 or not nums[0] < nums[1]:
+        raise ValueError(f"{option} takes a range a:b with a < b, got {text!r}")
     return nums[0], nums[1]
+
+
+def _seeds(text: str, option: str) -> list[float]:
+    try:
+        return [float(x) for x in text.split(",")]
+    except ValueError:
+        raise ValueError(f"{option} takes values separated by commas, got {text!r}") from None
 
 
 def boundaries_command(args: argparse.Namespace) -> int:
     from ..api import boundaries as compute
 
     values = parse_sets(args.set)
-    lo, hi = _parse_range(args.R1)
-    seed_R1 = None
-    if args.seed_R1:
-        try:
-            seed_R1 = [float(x) for x in args.seed_R1.split(",")]
-        except ValueError:
-            raise ValueError(f"--seed-R1 takes crank lengths separated by commas, got {args.seed_R1!r}") from None
-        outside = [r for r in seed_R1 if not lo <= r <= hi]
-        if outside:
-            raise ValueError(f"--seed-R1 {outside} outside the --R1 range {lo:g}:{hi:g}")
-    elif args.seeds < 1:
+    if args.over is not None:
+        name, text = args.over
+        if args.R1 is not None:
+            raise ValueError(f"--R1 gives the range of an R1 map; with --over {name}, give R1 as --set R1=VALUE")
+        over, R1 = (name, *_parse_range(text, f"--over {name}")), None
+        if name == "R1":
+            over, R1 = None, over[1:]
+    else:
+        over, R1 = None, _parse_range(args.R1 or "0.01:0.25")
+    name, (lo, hi) = (over[0], over[1:]) if over else ("R1", R1)
+    option, seed_text = ("--seed-at", args.seed_at) if args.seed_at or not args.seed_R1 else ("--seed-R1", args.seed_R1)
+    seed_at = _seeds(seed_text, option) if seed_text else None
+    if args.seed_R1 and (args.seed_at or over is not None):
+        raise ValueError(f"--seed-R1 gives the seeds of an R1 map (this one is over {name}): give --seed-at")
+    if seed_at is not None and any(not lo <= r <= hi for r in seed_at):
+        raise ValueError(f"{option} {[r for r in seed_at if not lo <= r <= hi]} outside the range of {name} "
+                         f"{lo:g}:{hi:g}")
+    if seed_at is None and args.seeds < 1:
         raise ValueError(f"--seeds takes a number of seed curves >= 1, got {args.seeds}")
     if args.sweep is not None and not args.sweep > 0:
         raise ValueError(f"--sweep takes a step > 0, got {args.sweep}")
     out = Path(args.out)
     plotting = plotting_ahead()
-    result = compute(args.model, R1=(lo, hi), **speed_options(args), seeds=args.seeds, seed_R1=seed_R1,
-                     sweep=args.sweep, amp_max=args.amp_max, out=out, modes=args.modes, kinematics=args.kinematics, workers=args.workers,
-                     scheduler=args.scheduler, progress=True, auto_dir=args.auto_dir, **values)
+    result = compute(args.model, over=over, R1=R1, **speed_options(args), seeds=args.seeds, seed_at=seed_at,
+                     sweep=args.sweep, amp_max=args.amp_max, out=out, modes=args.modes, kinematics=args.kinematics,
+                     workers=args.workers, scheduler=args.scheduler, progress=True, auto_dir=args.auto_dir, **values)
     plotting.join()
     from ..plotting import plot_boundaries
 
-    name = args.model + ("" if args.modes is None else f", {args.modes} modes") + (
+    p = result.parameter
+    label = args.label_at if args.label_at is not None else args.label_R1 if over is None else \
+        result.seeds[len(result.seeds) // 2]
+    model = args.model + ("" if args.modes is None else f", {args.modes} modes") + (
         "" if args.kinematics is None else f", {args.kinematics} kinematics")
-    title = f"{name}: instability zones, " + ", ".join(f"{k} = {v:g}" for k, v in values.items())
-    plot_boundaries(result.result, result.bands, out / "boundaries.png", title, label_R1=args.label_R1)
+    title = f"{model}: instability zones over {p}, " + ", ".join(f"{k} = {v:g}" for k, v in values.items())
+    plot_boundaries(result.result, result.bands, out / "boundaries.png", title, label_at=label)
     rig = mapping_of(args, free=(result.parameter if hasattr(result, "parameter") else "R1",))
     if rig is not None:          # the same map with the crank speed in rpm as a second axis
         from ..plotting_rig import plot_boundaries_physical
 
         plot_boundaries_physical(result.result, result.bands, out / "boundaries.png", title, rig)
     for c in result.curves:
-        _warn_unresolved(c.data, f" R1 = {c.parameters.get('R1', float('nan')):g}:")
+        _warn_unresolved(c.data, f" {p} = {c.parameters.get(p, float('nan')):g}:")
     failed = [c for c in result.result.cases if c.status == "failed"]
-    print(f"{len(result.curves)} curves ({len(result.seeds)} seeds: " + ", ".join(f"{r:g}" for r in result.seeds)
+    print(f"{len(result.curves)} curves ({len(result.seeds)} seeds: {p} = " + ", ".join(f"{r:g}" for r in result.seeds)
           + (f"; {len(result.fills)} added between the loci's crossings" if result.fills else "")
           + f"), {len(result.points)} events, {len(result.loci)} loci; wrote {out / 'loci.csv'}, "
           f"{out / 'sweep_events.csv'}, {out / 'boundaries.png'}")
     if args.sweep is not None:
         print(f"cross-check sweep every {args.sweep:g}: {len(result.missed)} of its events on no locus of the seed "
               "curves" + (" (each seeded a locus of its own): " + ", ".join(
-                  f"{p.label} at R1 = {p.R1:g}, V = {p.V:.5g}" for p in result.missed) if result.missed else ""))
+                  f"{q.label} at {p} = {q.p:g}, V = {q.V:.5g}" for q in result.missed) if result.missed else ""))
     if failed:
-        print(f"{len(failed)} cases failed: " + "; ".join(f"R1 = {c.R1:g}: {c.message}" for c in failed), file=sys.stderr)
+        print(f"{len(failed)} cases failed: " + "; ".join(f"{p} = {c.p:g}: {c.message}" for c in failed),
+              file=sys.stderr)
         return 1
     return 0
 

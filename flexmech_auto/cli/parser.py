@@ -76,19 +76,27 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, help="the curve's directory (created)")
     p.set_defaults(func=commands.curve_command)
 
-    p = sub.add_parser("boundaries", help="R1-V stability boundaries (paper Fig. 5): AUTO's loci from a few seed "
-                                          "curves, the zones between them; loci.csv, sweep_events.csv, boundaries.png")
+    p = sub.add_parser("boundaries", help="p-V stability boundaries over a parameter p (R1 by default: paper Fig. 5): "
+                                          "AUTO's loci from a few seed curves, the zones between them; loci.csv, "
+                                          "sweep_events.csv, boundaries.png")
     _study_arguments(p, 0.2, 1.4, "curves")
-    p.add_argument("--R1", default="0.01:0.25", help="the crank-length range a:b of the map (default 0.01:0.25)")
+    p.add_argument("--over", nargs=2, metavar=("NAME", "A:B"), default=None,
+                   help="the map's parameter (any of the model's: S3, M, ...) and its range (default: R1, --R1)")
+    p.add_argument("--R1", default=None, help="the crank-length range a:b of an R1 map (default 0.01:0.25)")
     p.add_argument("--seeds", type=int, default=4,
                    help="seed curves spread over the range, whose events start the loci (default 4)")
+    p.add_argument("--seed-at", dest="seed_at", default=None, metavar="P,P,...",
+                   help="the seed curves' values of the map's parameter instead of --seeds")
     p.add_argument("--seed-R1", dest="seed_R1", default=None, metavar="R1,R1,...",
-                   help="the seed curves' crank lengths instead of --seeds")
+                   help="the seed curves' crank lengths (an R1 map) instead of --seeds")
     p.add_argument("--sweep", type=float, default=None, metavar="STEP",
                    help="also a curve every STEP over the range, to cross-check the loci (e.g. 0.01)")
     p.add_argument("--workers", type=int, default=None, help="curves in parallel (default: the number of cores)")
     p.add_argument("--scheduler", default=None, help="a dask.distributed scheduler address (optional extra 'dask')")
-    p.add_argument("--label-R1", dest="label_R1", type=float, default=0.15, help="label the events of this curve")
+    p.add_argument("--label-at", dest="label_at", type=float, default=None,
+                   help="label the events of the curve nearest this value (default: R1 = 0.15 on an R1 map, "
+                        "else the middle seed)")
+    p.add_argument("--label-R1", dest="label_R1", type=float, default=0.15, help=argparse.SUPPRESS)
     p.add_argument("--out", required=True, help="the map's directory (created)")
     p.set_defaults(func=commands.boundaries_command)
 

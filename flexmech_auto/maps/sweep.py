@@ -1,7 +1,9 @@
-"""Resonance curves over a grid of crank lengths, in parallel, resumed where finished.
+"""Resonance curves over a grid of values of one parameter (the crank length R1 by
+default; any parameter of the model), in parallel, resumed where finished.
 
 Each case is a frozen request (`CaseJob`: everything its worker needs, nothing read from
-the environment) run by `compute_curve` in its own directory ``out/R1_<value>/``, in a
+the environment) run by `compute_curve` in its own directory ``out/NAME_<value>/`` (NAME
+the parameter: ``R1_0.04``, ``S3_3``), in a
 local process pool or on a dask.distributed scheduler.  A finished case (its
 events.json, written last, records the same request) is resumed, not rerun; a failed
 case is reported with its parameters and AUTO's message, and the others go on.
@@ -25,9 +27,10 @@ from ..runner import AutoInstall
 
 @dataclass(frozen=True)
 class SweepCase:
-    """One curve of a sweep: its R1, directory, and what happened."""
+    """One curve of a sweep: its value `p` of the swept parameter, directory, and what
+    happened."""
 
-    R1: float
+    p: float
     out: Path
     status: str            # "computed", "resumed" or "failed"
     message: str = ""
@@ -77,10 +80,29 @@ def _pool_context():
     return context
 
 
+def default_parameter(name: str) -> str:
+    """The parameter a sweep or map of model `name` runs over by default: the crank
+    length, which every curve's homotopy carries from 0 (R1 for the paper's models)."""
+    return catalog_entry(name).homotopy
+
+
+def check_parameter(name: str, table, parameter: str) -> str:
+    """`parameter` if it is one of the model's (in its `ParameterTable`) and not the
+    crank speed; else a one-line ValueError naming it and the model's parameters."""
+    entry = catalog_entry(name)
+    if parameter == entry.continuation:
+        raise ValueError(f"{parameter} is the crank speed every curve sweeps, not a parameter to map over; "
+                         f"give one of {', '.join(table.names)}")
+    if parameter not in table.names:
+        raise ValueError(f"{name} has no parameter {parameter!r} to map over; its parameters are "
+                         f"{', '.join(table.names)}")
+    return parameter
+
+
 def run_sweep(
     name: str,
     values: dict,
-    R1_values,
+    at,
     V_min: float,
     V_max: float,
     out: str | os.PathLike,
@@ -91,8 +113,11 @@ def run_sweep(
     progress: Say | None = to_stderr,
     scheduler: str | None = None,
     n_seeds: int = DEFAULT_SEEDS,
+    parameter: str | None = None,
 ) -> tuple[list[ResonanceCurve], list[SweepCase]]:
-    """Resonance curves at every crank length of `R1_values`, each in ``out/R1_<value>/``.
+    """Resonance curves at every value in `at` of `parameter` (default: the crank length,
+    `default_parameter`), each in ``out/<parameter>_<value>/``; `values` holds the
+    other parameters.
 
     Cases run in parallel (a local process pool of `workers`, default the number of
     cores; or a dask.distributed scheduler at address `scheduler`).  The pool's workers
@@ -104,21 +129,22 @@ def run_sweep(
     """
     say = progress or quiet
     entry = catalog_entry(name)
-    homotopy = entry.homotopy
+    parameter = parameter or default_parameter(name)
     check_sweep_request(entry.continuation, values, V_min, V_max)
-    R1_values = list(dict.fromkeys(float(r) for r in R1_values))      # each crank length once, in order
-    dirs = {r: f"{homotopy}_{r:.10g}" for r in R1_values}
+    at = list(dict.fromkeys(float(r) for r in at))              # each value once, in order
+    dirs = {r: f"{parameter}_{r:.10g}" for r in at}
     if len(set(dirs.values())) != len(dirs):
-        raise ValueError(f"crank lengths too close to keep apart in directory names: {sorted(R1_values)}")
+        raise ValueError(f"values of {parameter} too close to keep apart in directory names: {sorted(at)}")
     install = install or AutoInstall.locate()
     model = prepare_model(name, install)   # derive, render, build once, before the workers
-    for r in R1_values:                                                # every case valid before any runs
-        model.parameters.validate({**values, homotopy: r})
+    check_parameter(name, model.parameters, parameter)
+    for r in at:                                                       # every case valid before any runs
+        model.parameters.validate({**values, parameter: r})
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     cases, todo = {}, []
-    for r in R1_values:
-        case_values = {**values, homotopy: r}
+    for r in at:
+        case_values = {**values, parameter: r}
         params = model.parameters.validate(case_values)
         case_dir = out / dirs[r]
         request = case_request(params, V_min, V_max, amp_max, n_seeds, model.content_hash)  # as compute_curve writes it
@@ -127,7 +153,7 @@ def run_sweep(
         else:
             todo.append((r, CaseJob(name, case_values, V_min, V_max, amp_max, str(case_dir), str(install.root),
                                     str(cache_root()), n_seeds)))
-    n, done = len(R1_values), len(cases)
+    n, done = len(at), len(cases)
     if done:
         say(f"[{name}] sweep: {done} of {n} cases already finished in {out}, resumed")
     workers = workers or os.cpu_count() or 1
@@ -137,7 +163,7 @@ def run_sweep(
         nonlocal done
         done += 1
         cases[r] = SweepCase(r, out / dirs[r], status, message)
-        say(f"[{name}] {bar(done, n)} {done}/{n}  {homotopy} = {r:g}: {status}"
+        say(f"[{name}] {bar(done, n)} {done}/{n}  {parameter} = {r:g}: {status}"
             + (f" ({message})" if message else "") + f"  {time.perf_counter() - start:.1f} s")
 
     if todo and scheduler:
@@ -157,9 +183,9 @@ def run_sweep(
             futures = {pool.submit(run_case, job): r for r, job in todo}
             for future in as_completed(futures):
                 report(futures[future], *future.result())
-    ordered = [cases[r] for r in R1_values]
+    ordered = [cases[r] for r in at]
     curves = [load_curve(c.out) for c in ordered if c.status != "failed"]
     for c in ordered:
         if c.status == "failed":
-            say(f"[{name}] FAILED {homotopy} = {c.R1:g}: {c.message}")
+            say(f"[{name}] FAILED {parameter} = {c.p:g}: {c.message}")
     return curves, ordered

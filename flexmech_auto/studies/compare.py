@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..analysis.boundaries import Locus, label_events, locus_of
+from ..analysis.boundaries import Locus, boundary_events, label_events, locus_of
 from ..analysis.events import MERGE_AMP_TOL, MERGE_TOL
 from ..analysis.resonance import ResonanceCurve
 from ..fortfiles import ParseError, read_fort7
@@ -295,7 +295,7 @@ class LocusOffset:
 
 def _speeds_at(locus: Locus, r: float) -> np.ndarray:
     """The speeds at which `locus` crosses R1 = r (its polyline, interpolated)."""
-    R1, V = np.asarray(locus.R1, float), np.asarray(locus.V, float)
+    R1, V = np.asarray(locus.p, float), np.asarray(locus.V, float)
     if len(R1) < 2:
         return V[R1 == r] if len(R1) else np.zeros(0)
     lo, hi = R1[:-1], R1[1:]
@@ -315,7 +315,7 @@ def locus_offsets(loci: list[Locus], others: list[Locus], near: float = LOCUS_NE
     out = []
     for locus in loci:
         dV, rel, who = [], [], []
-        R1, V = np.asarray(locus.R1, float), np.asarray(locus.V, float)
+        R1, V = np.asarray(locus.p, float), np.asarray(locus.V, float)
         amp = np.asarray(locus.amplitude, float)
         if R1_range is not None:
             inside = (R1 >= R1_range[0] - 1e-6) & (R1 <= R1_range[1] + 1e-6)
@@ -351,8 +351,7 @@ def loci_events(boundaries: Boundaries, tol: float = LOCUS_TOL) -> dict:
     of the event, so that the locus bounds a region of stable period-1 orbits there)."""
     out = {locus.number: [0, 0] for locus in boundaries.loci}
     for curve in boundaries.curves:
-        events = [e for e in curve.events if e.type in ("LP", "PD")]
-        for event, point in zip(events, label_events(curve)):
+        for event, point in zip(boundary_events(curve), label_events(curve, boundaries.parameter)):
             locus = locus_of(point, boundaries.loci, tol)
             if locus is None:
                 continue

@@ -37,7 +37,7 @@ from typing import Callable
 from ..analysis.zones import map_bands
 from ..atomic import write_text_atomic
 from ..mechanisms.four_bar_2flex import CONVENTIONS
-from ..maps.boundaries import compute_boundaries, seed_crank_lengths
+from ..maps.boundaries import compute_boundaries, seed_values
 from ..maps.sweep import run_sweep
 from ..reference import FOUR_BAR_FIG8
 from ..runner import AutoInstall
@@ -151,7 +151,7 @@ def run_flexible_follower_study(out, *, install: AutoInstall | None = None, work
         got, sweep = run_sweep(model, values, list(R1_values), V_MIN, V_MAX, out / "curves" / tag, amp_max=AMP_MAX,
                                workers=workers, install=install, progress=say)
         timings[f"curves {tag}"] = time.perf_counter() - t
-        problems += [f"{tag}, R1 = {c.R1:g}: the curve failed: {c.message}" for c in sweep if c.status == "failed"]
+        problems += [f"{tag}, R1 = {c.p:g}: the curve failed: {c.message}" for c in sweep if c.status == "failed"]
         for curve in got:
             curves[(tag, float(curve.parameters["R1"]))] = curve
             if curve.unresolved:
@@ -160,10 +160,11 @@ def run_flexible_follower_study(out, *, install: AutoInstall | None = None, work
         if boundaries:
             t = time.perf_counter()
             say(f"[follower] {tag}: boundaries over R1 = {BOUNDARY_R1[0]:g}..{BOUNDARY_R1[1]:g}")
-            result = compute_boundaries(model, values, seed_crank_lengths(*BOUNDARY_R1), *BOUNDARY_V,
+            result = compute_boundaries(model, values, seed_values(*BOUNDARY_R1), *BOUNDARY_V,
                                         out / "boundaries" / tag, amp_max=AMP_MAX, workers=workers, install=install,
-                                        progress=say, R1_range=BOUNDARY_R1)
-            maps[tag] = (result, map_bands(result.curves, result.loci, BOUNDARY_R1, BOUNDARY_V))
+                                        progress=say, span=BOUNDARY_R1)
+            maps[tag] = (result, map_bands(result.curves, result.loci, BOUNDARY_R1, BOUNDARY_V,
+                                           result.parameter))
             timings[f"boundaries {tag}"] = time.perf_counter() - t
     changes = _changes(curves, S3_values, R1_values)
     offsets = {tag: locus_offsets(maps[tag][0].loci, maps["rigid"][0].loci, R1_range=BOUNDARY_R1)
@@ -285,5 +286,5 @@ def _write_figures(study: FollowerStudy, S3_values, R1_values) -> dict:
         files["boundaries_png"] = plot_boundary_panels(
             maps, study.out / "follower_boundaries.png",
             "Four-bar instability zones (Fig. 9 range): rigid and flexible followers", V_range=BOUNDARY_V,
-            R1_range=(0.0, BOUNDARY_R1[1]))
+            p_range=(0.0, BOUNDARY_R1[1]))
     return files

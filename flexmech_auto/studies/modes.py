@@ -50,7 +50,7 @@ from ..analysis.resonance import ResonanceCurve
 from ..analysis.zones import map_bands
 from ..atomic import write_text_atomic
 from ..catalog import model_name
-from ..maps.boundaries import compute_boundaries, seed_crank_lengths
+from ..maps.boundaries import compute_boundaries, seed_values
 from ..maps.sweep import run_sweep
 from ..runner import AutoInstall
 from .compare import (EXACT_MATCH_RADIUS, LOCUS_NEAR, LOCUS_TOL, case_events, group_by_modes, loci_events,
@@ -128,7 +128,7 @@ def run_modes_study(out, *, install: AutoInstall | None = None, workers: int | N
         timings[f"curves {name}"] = time.perf_counter() - t
         for c in sweep_cases:
             if c.status == "failed":
-                problems.append(f"{name}, R1 = {c.R1:g}: the curve failed: {c.message}")
+                problems.append(f"{name}, R1 = {c.p:g}: the curve failed: {c.message}")
         for curve in got:
             R1 = float(curve.parameters["R1"])
             curves[(name, R1)] = curve
@@ -155,7 +155,7 @@ def run_modes_study(out, *, install: AutoInstall | None = None, workers: int | N
     offsets: dict = {}
     offsets_back: dict = {}
     if boundaries:
-        seeds = seed_crank_lengths(*BOUNDARY_R1)
+        seeds = seed_values(*BOUNDARY_R1)
         for n, kinematics in BOUNDARY_MAPS:
             name = model_name(BASE_MODEL, n, kinematics)
             label = f"{n} mode{'s' if n > 1 else ''}" + (", exact kinematics" if kinematics == "exact" else "")
@@ -165,19 +165,19 @@ def run_modes_study(out, *, install: AutoInstall | None = None, workers: int | N
             say(f"[modes] {name}: boundary map R1 {BOUNDARY_R1[0]:g}..{BOUNDARY_R1[1]:g}, "
                 f"V {BOUNDARY_V[0]:g}..{BOUNDARY_V[1]:g}")
             b = compute_boundaries(name, VALUES, seeds, *BOUNDARY_V, out / "boundaries" / name, amp_max=AMP_MAX,
-                                   workers=workers, install=install, progress=say, R1_range=BOUNDARY_R1)
-            bands = map_bands(b.curves, b.loci, BOUNDARY_R1, BOUNDARY_V)
+                                   workers=workers, install=install, progress=say, span=BOUNDARY_R1)
+            bands = map_bands(b.curves, b.loci, BOUNDARY_R1, BOUNDARY_V, b.parameter)
             seconds = time.perf_counter() - t
             timings[f"boundaries {name}"] = seconds
             off = sum(locus_of(p, b.loci, LOCUS_TOL) is None for p in b.points)
             for c in b.cases:
                 if c.status == "failed":
-                    problems.append(f"{name} map, R1 = {c.R1:g}: the curve failed: {c.message}")
+                    problems.append(f"{name} map, R1 = {c.p:g}: the curve failed: {c.message}")
             if off:
                 problems.append(f"{name} map: {off} of its {len(b.points)} events lie on no locus "
                                 f"(within {LOCUS_TOL:g})")
             for locus in b.loci:
-                R1 = np.asarray(locus.R1, float)
+                R1 = np.asarray(locus.p, float)
                 if len(R1) and (R1.min() < BOUNDARY_R1[0] - 1e-3 or R1.max() > BOUNDARY_R1[1] + 1e-3):
                     problems.append(f"{name} map: locus {locus.number} ({locus.type}) runs over R1 = "
                                     f"{R1.min():.4f}-{R1.max():.4f}, past the map's range (AUTO did not stop at "

@@ -60,7 +60,7 @@ def write_figures(study: ModesStudy) -> dict:
         files["boundaries"] = plot_boundary_panels(
             [(m.label, m.boundaries, m.bands) for m in study.maps.values()], study.out / "modes_boundaries.png",
             "Slider-crank instability zones, M = 2, mu1 = 0.085: 1 mode (paper Fig. 5), 2 modes, exact kinematics",
-            V_range=(BOUNDARY_V[0] - 0.02, BOUNDARY_V[1]), R1_range=(0.0, BOUNDARY_R1[1] * 1.03))
+            V_range=(BOUNDARY_V[0] - 0.02, BOUNDARY_V[1]), p_range=(0.0, BOUNDARY_R1[1] * 1.03))
     return files
 
 

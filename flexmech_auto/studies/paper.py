@@ -75,10 +75,10 @@ def four_bar_study(out: Path, install: AutoInstall | None = None, workers: int |
     grid = list(FIG9_R1)
     bounds = compute_boundaries("four_bar", FOUR_BAR_FIG8["fixed"], grid, *FIG9_V, out / "fig9_boundaries",
                                 workers=workers, install=install)
-    bands = map_bands(bounds.curves, bounds.loci, (grid[0], grid[-1]), FIG9_V)
+    bands = map_bands(bounds.curves, bounds.loci, (grid[0], grid[-1]), FIG9_V, bounds.parameter)
     plot_boundaries(bounds, bands, out / "fig9_boundaries.png",
                     f"Four-bar instability zones, R3 = 0.7, R4 = 0.9, M = 2 (paper Fig. 9)\n{FOUR_BAR_CONVENTIONS}",
-                    label_R1=0.08)
+                    label_at=0.08)
     fig10 = []
     for R3 in FOUR_BAR_FIG10["R3"]:
         values = {**FOUR_BAR_FIG10["fixed"], "R3": R3}

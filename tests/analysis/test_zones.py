@@ -37,11 +37,11 @@ def test_jump_zone_between_the_two_branches_of_a_fold_locus_closes_at_its_cusp()
     zone = _zone(r0, 0.48 - 0.5 * np.sqrt(r0 - 0.07), 0.48 + 0.5 * np.sqrt(r0 - 0.07), "jump")
     (band,) = follow_zones([zone], [locus], R1_RANGE, V_RANGE)
     assert band.kind == "jump"
-    assert band.R1[0] == pytest.approx(0.07, abs=1e-9) and band.R1[-1] == pytest.approx(0.25, abs=1e-9)
+    assert band.p[0] == pytest.approx(0.07, abs=1e-9) and band.p[-1] == pytest.approx(0.25, abs=1e-9)
     # the band's edges are the locus's branches at every crank length it spans
-    k = np.searchsorted(band.R1, 0.2)
-    assert band.V_low[k] == pytest.approx(0.48 - 0.5 * np.sqrt(band.R1[k] - 0.07), abs=2e-3)
-    assert band.V_high[k] == pytest.approx(0.48 + 0.5 * np.sqrt(band.R1[k] - 0.07), abs=2e-3)
+    k = np.searchsorted(band.p, 0.2)
+    assert band.V_low[k] == pytest.approx(0.48 - 0.5 * np.sqrt(band.p[k] - 0.07), abs=2e-3)
+    assert band.V_high[k] == pytest.approx(0.48 + 0.5 * np.sqrt(band.p[k] - 0.07), abs=2e-3)
     assert band.V_high[0] - band.V_low[0] < 1e-6           # closed at the cusp
 
 
@@ -54,7 +54,7 @@ def test_a_band_stops_where_another_locus_enters_it_and_a_second_curve_takes_ove
     c = _line(3, "LP", [0.15, 0.25], [0.75, 0.75])       # ends inside the range: a breakpoint
     zone = _zone(0.1, 0.6, 0.9, "period doubling", "PD", "PD")
     (band,) = follow_zones([zone], [a, b, c], R1_RANGE, V_RANGE)
-    assert band.R1[0] == pytest.approx(0.01) and band.R1[-1] == pytest.approx(0.15, abs=1e-8)
+    assert band.p[0] == pytest.approx(0.01) and band.p[-1] == pytest.approx(0.15, abs=1e-8)
     assert list(breakpoints([a, b, c], R1_RANGE)) == pytest.approx([0.15])
     assert uncovered([a, b, c], [0.1], R1_RANGE, 0.0024) == pytest.approx([0.2])
     assert uncovered([a, b, c], [0.1, 0.2], R1_RANGE, 0.0024) == []
@@ -66,7 +66,7 @@ def test_a_zone_running_to_the_top_of_the_speed_range_follows_its_flip_locus_and
     v0 = 1.3 + (r0 - 0.02) / 0.23 * (0.5 - 1.3)
     zone = _zone(r0, v0, V_RANGE[1], "period doubling", "PD", None)
     (band,) = follow_zones([zone], [pd], R1_RANGE, V_RANGE)
-    assert band.R1[0] == pytest.approx(0.02) and band.R1[-1] == pytest.approx(0.25)
+    assert band.p[0] == pytest.approx(0.02) and band.p[-1] == pytest.approx(0.25)
     assert np.all(band.V_high == V_RANGE[1])
     assert band.V_low[-1] == pytest.approx(0.5)
 
@@ -76,7 +76,7 @@ def test_a_zone_ending_where_the_curve_ends_short_of_the_range_keeps_a_strip():
     zone = _zone(0.22, 0.31, 0.35, "jump", None, "LP")
     locus = _line(1, "LP", [0.1, 0.25], [0.3, 0.36])
     (band,) = follow_zones([zone], [locus], R1_RANGE, V_RANGE)
-    assert band.bounds == (None, None) and np.ptp(band.R1) < 0.01
+    assert band.bounds == (None, None) and np.ptp(band.p) < 0.01
     assert (band.V_low[0], band.V_high[0]) == (0.31, 0.35)
 
 
