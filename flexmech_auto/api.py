@@ -42,9 +42,7 @@ Progress = Callable[[str], None] | bool | None
 
 
 def _install(auto_dir: str | os.PathLike | None) -> AutoInstall | None:
-    """The AUTO install `auto_dir` names, checked now; without one, None: the call finds
-    AUTO itself once its arguments are checked, so that a bad argument is reported
-    first, also on a machine without AUTO."""
+    """`auto_dir`'s AUTO, or None: the call finds AUTO after checking its arguments."""
     return AutoInstall.locate(auto_dir) if auto_dir is not None else None
 
 
