@@ -8,14 +8,12 @@
     >>> b = fm.boundaries("slider_crank", M=2, mu1=0.085, R1=(0.01, 0.25), V_min=0.2, V_max=1.4)  # doctest: +SKIP
 
 Each call validates its parameters before AUTO runs (a ValueError naming the parameter
-and its range), runs in its own directory `out` (or, with ``out=None``, in a temporary
-one of which only the parsed results are kept), and returns a result object whose
-``plot()`` draws the figure of the matching `flexmech` command.  The `flexmech` command
-is a thin layer over these functions.
-
-Parameters are non-dimensional (Beale & Lee 1996, eq. 34): R1 = crank length / rod
-length, V = crank speed / the rod's first pinned-pinned bending frequency, M = slider
-(or follower) mass / rod mass, mu1 the modal damping of eq. 35, F the gas force.
+and its range), runs in its own directory `out` (``out=None``: a temporary one, only the
+parsed results kept), and returns a result whose ``plot()`` draws the figure of the
+matching `flexmech` command (a thin layer over these functions).  Parameters are
+non-dimensional (Beale & Lee 1996, eq. 34): R1 = crank length / rod length, V = crank
+speed / the rod's first pinned-pinned bending frequency, M = slider (or follower) mass /
+rod mass, mu1 the modal damping of eq. 35, F the gas force.
 """
 
 from __future__ import annotations
