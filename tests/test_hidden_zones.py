@@ -34,3 +34,27 @@ def test_slider_crank_light_slider_flip_zone_inside_one_sweep_step_is_found(auto
     assert [(e.counts_before, e.counts_after) for e in flips] == [(Counts(0, 0, 0), Counts(0, 1, 0)),
                                                                   (Counts(0, 1, 0), Counts(0, 0, 0))]
     assert curve.unresolved == []
+
+
+# The issue's reproducer of a jumped resonance loop: four_bar_2flex (Fig. 8's four-bar, R1 =
+# 0.04, with a flexible follower S3 = 3, r = sqrt(S3 / (M R3**3)) = 2.09 times the
+# coupler's frequency) at V = r / 4 = 0.52.  A DSMAX = 0.001 sweep has the loop with these
+# seven events (LP, PD, TR), an independent derivation with NTST 120 and DSMAX 5e-4 the same.
+LOOP = {"LP": (0.52659, 0.57359, 0.57891, 0.57949), "PD": (0.55, 0.56203), "TR": (0.5738,)}
+LOOP_TOL = 1e-4
+
+
+@pytest.mark.slow
+def test_four_bar_2flex_follower_resonance_loop_jumped_by_a_sweep_step_is_swept_again(auto_install, tmp_path):
+    # the default sweep from V = 0.1 steps from 0.5173 to 0.5284 across the resonance
+    # (the follower pair passes +1 within the step): re-swept with smaller steps, the
+    # re-sweep climbs the loop and the sweep goes on from it.  Up to V = 0.65 and
+    # amplitude 0.3 (the branch passes 0.256 on its way to the loop): the same sweep steps
+    # as the default call, and its large orbits (amplitude 0.33) left out.
+    curve = compute_curve("four_bar_2flex", {"R1": 0.04, "S3": 3.0}, 0.1, 0.65, tmp_path, amp_max=0.3,
+                          install=auto_install, progress=None, n_seeds=1)
+    for kind, speeds in LOOP.items():
+        found = [e.V for e in curve.events_of(kind)]
+        assert all(min(abs(v - V) for v in found) <= LOOP_TOL for V in speeds), (kind, sorted(found))
+    assert curve.amplitude[(curve.V > 0.57) & (curve.V < 0.58)].max() > 0.17       # the loop's top, 0.18
+    assert any(".skip" in r for r in curve.raw), "no re-sweep ran"

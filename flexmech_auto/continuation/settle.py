@@ -12,7 +12,11 @@ step budget that carries the run just past the change's bracket, writing every o
 orbits; one that REFINE_DEPTH rounds cannot locate is reported as unresolved, with its
 bracket.  A rejected fold at which the run turns in V with no multiplier near +1 is a
 reversal: the stretch before it is re-run with smaller steps (`restart_past`) and, where
-that re-run goes on, the sweep goes on from it.
+that re-run goes on, the sweep goes on from it.  A sweep step across which a complex pair
+passes +1 (a resonance V = r_k / n of a flexible link's mode, `analysis.hidden`) is
+re-swept the same way (`resweep_resonances`): where the re-sweep does not come back to
+the step's far orbit, the step jumped the resonance's loop, and the sweep goes on from the
+re-sweep instead (issue 19: four_bar_2flex S3 = 3 at V = r / 4).
 
 Every curve and doubled branch is settled here and nowhere else (its records built by
 `analysis.events.Change.unresolved`, `Unresolved.reversal` and `RejectedLabel.of`).
@@ -27,16 +31,27 @@ from pathlib import Path
 import numpy as np
 
 from ..analysis.events import FOLD_V_TOL, RunAccount, account_run, merge_events
+from ..analysis.geometry import polyline_distance
+from ..analysis.hidden import POSITIVE_AXIS
 from ..analysis.resonance import RejectedLabel, ResonanceCurve, Unresolved, chain_runs, slice_run
 from ..fortfiles import ParseError, read_fort8
 from ..runner import AutoError, RunResult
-from .constants import AutoConstants
+from .constants import SWEEP_STEPS, AutoConstants
 from .relocate import (EXTRA_STEPS, REFINE_FACTOR, REFINE_NTST, RERUN_WORKERS, STEP_MARGIN, group_changes,
                        relocate, saved_labels)
 from .run import RunContext, read_run, run_constants, within_stops
 
 # A sweep that reverses without a fold is restarted past the reversal at most this often.
 MAX_RESTARTS = 3
+# A sweep step across which a multiplier can reach +1 (`hidden.POSITIVE_AXIS`: a complex
+# pair through +1 at a resonance V = r_k / n, or a fold pair) is re-swept with DSMAX /
+# REFINE_FACTOR; the step jumped a loop when the re-sweep ends farther than this from
+# the sweep's path from the step on (in units of the sweep's extent in V and amplitude,
+# as relocate's REACH_TOL).  At most MAX_RESWEEPS a run.
+LEFT_PATH_TOL = 2e-3
+MAX_RESWEEPS = 6
+# A re-sweep labels an orbit every this many steps (the sweep's NPR), for its own re-runs.
+PERIODIC_NPR = SWEEP_STEPS["NPR"]
 
 NOT_RERUN = "not re-run (refine=False)"
 REVERSAL_KEPT = ("the continuation turns in V where no multiplier is near +1, also with smaller steps; "
@@ -94,9 +109,17 @@ def settle_run(ctx: RunContext, run: ResonanceCurve, result: RunResult, constant
 
 def _settle_sweep(ctx: RunContext, run: ResonanceCurve, account: RunAccount, result: RunResult,
                   constants: AutoConstants, seed: Path | None, attempt: int) -> tuple[ResonanceCurve, list[str]]:
-    """`settle_run`, and the restart past a reversal (at most MAX_RESTARTS times along
-    one direction)."""
+    """`settle_run`, the re-sweep of a step that jumped a resonance's loop
+    (`resweep_resonances`) and the restart past a reversal (together at most
+    MAX_RESTARTS times along one direction)."""
     reversal = account.reversal
+    if attempt <= MAX_RESTARTS:
+        jumped = resweep_resonances(ctx, run, account, result, constants, attempt, reversal)
+        if jumped is not None:
+            k, bridge, bridge_name, r3, run3 = jumped
+            cut = settle_run(ctx, slice_run(run, 0, k + 1), result, constants, seed=seed)
+            rest, names = _settle_sweep(ctx, run3, account_run(run3), r3, constants, None, attempt + 1)
+            return chain_runs([cut, bridge, rest]), [result.name, bridge_name] + names
     past = None
     if reversal is not None and attempt <= MAX_RESTARTS:
         ctx.tell(f"  {result.name} turns at V = {run.V[reversal]:.6g} with no multiplier at +1: "
@@ -126,6 +149,76 @@ def _settle_sweep(ctx: RunContext, run: ResonanceCurve, account: RunAccount, res
     return chain_runs([cut, bridge, rest]), [result.name, bridge_name] + names
 
 
+def _bridge(ctx: RunContext, run: ResonanceCurve, k: int, result: RunResult, c2: AutoConstants, tag: str,
+            npr: int | None = None):
+    """Re-run the sweep from its last saved orbit at or before point `k - 1` up to just
+    past point `k`, with DSMAX / REFINE_FACTOR on the re-runs' mesh
+    (`relocate.REFINE_NTST`): (its AUTO result, the run cut at its stops, its constants);
+    None when no re-run could be made."""
+    labels = [(p, lab) for p, lab in saved_labels(result.s) if p <= int(run.point[k - 1])]
+    if not labels:
+        return None
+    p0, lab = labels[-1]
+    start = int(np.flatnonzero(run.point == p0)[0])
+    dsmax = c2.DSMAX / REFINE_FACTOR
+    nmx = int((k - start + 1) * REFINE_FACTOR * STEP_MARGIN) + 4 * EXTRA_STEPS
+    sign = 1.0 if c2.DS > 0 else -1.0                 # the sweep's way (see relocate.relocate)
+    c = c2.with_(IRS=lab, DS=sign * dsmax, DSMAX=dsmax, NMX=nmx, NPR=npr or nmx,
+                 NTST=max(REFINE_NTST, int(c2.settings.get("NTST", 0))))
+    try:
+        rb = run_constants(ctx, c, tag, restart=result.s)
+        return rb, within_stops(read_run(ctx, rb, tag), c2), c
+    except (AutoError, ParseError):
+        return None
+
+
+def _sweep_on(ctx: RunContext, rb: RunResult, c2: AutoConstants, name: str):
+    """The sweep on from a bridge's last label (the EP at its NMX) with the sweep's own
+    constants: (its AUTO result, its run cut at the stops)."""
+    last = max(s.label for s in read_fort8(rb.s, allow_empty=True))
+    r3 = run_constants(ctx, c2.with_(IRS=last), name, restart=rb.s)
+    return r3, within_stops(read_run(ctx, r3, name), c2)
+
+
+def resweep_resonances(ctx: RunContext, run: ResonanceCurve, account: RunAccount, result: RunResult,
+                       c2: AutoConstants, attempt: int = 1, before: int | None = None):
+    """The first sweep step, before point `before` (a reversal) if given, across which a
+    complex pair passes +1 (a resonance V = r_k / n: `hidden.POSITIVE_AXIS`) and which
+    jumped the resonance's loop: re-swept with smaller steps (`_bridge`), the re-sweep
+    ends off the sweep's path from the step on (farther than LEFT_PATH_TOL).  Returns (k, the bridge
+    from its orbit nearest point k on, settled, its run name, the sweep on from its end:
+    AUTO result and run) -- the sweep's points after k are dropped -- or None where no
+    step jumped (at most MAX_RESWEEPS steps re-swept)."""
+    steps = [c for c in account.pending if c.why == POSITIVE_AXIS and (before is None or c.hi < before)]
+    scale = (max(float(np.ptp(run.V)), 1e-12), max(float(np.ptp(run.amplitude)), 1e-12))
+    base = result.name.split(".")[0]
+    for n, step in enumerate(steps[:MAX_RESWEEPS], start=1):
+        if not ctx.ledger.take_rerun():
+            return None
+        tag = f"{base}.skip{attempt}_{n}"      # no ".r" in a name: settle_run's re-runs are NAME.rK
+        made = _bridge(ctx, run, step.hi, result, c2, tag, npr=int(PERIODIC_NPR))
+        if made is None or len(made[1].V) < 2:
+            continue
+        rb, bridge, cb = made
+        # where the re-sweep ends: on the sweep's own path from the step on (it followed the
+        # sweep, or ran out of steps on the way), or off it (the step jumped what it follows)
+        end = (bridge.V[-1] / scale[0], bridge.amplitude[-1] / scale[1])
+        if polyline_distance(run.V[step.lo:] / scale[0], run.amplitude[step.lo:] / scale[1], end) <= LEFT_PATH_TOL:
+            continue                          # the step did not jump: relocate re-runs it
+        ctx.tell(f"  {result.name} steps across a resonance between V = {run.V[step.lo]:.6g} and "
+                 f"{run.V[step.hi]:.6g} that {tag}, with smaller steps, does not follow: sweeping on from it")
+        j0 = int(np.argmin(np.hypot((bridge.V - run.V[step.lo]) / scale[0],
+                                    (bridge.amplitude - run.amplitude[step.lo]) / scale[1])))
+        piece = slice_run(bridge, j0, len(bridge.V))
+        settled = settle_run(ctx, piece, rb, cb)
+        try:
+            r3, run3 = _sweep_on(ctx, rb, c2, f"{base}.on{attempt}_{n}")
+        except (AutoError, ParseError, ValueError):
+            return None
+        return step.lo, settled, tag, r3, run3
+    return None
+
+
 def restart_past(ctx: RunContext, run: ResonanceCurve, reversal: int, result: RunResult, c2: AutoConstants,
                  attempt: int):
     """Re-run the stretch before a reversal with DSMAX / REFINE_FACTOR on the re-runs'
@@ -135,23 +228,12 @@ def restart_past(ctx: RunContext, run: ResonanceCurve, reversal: int, result: Ru
     last good orbit on.  Where it turns there too, returns ("turned", the folds it
     confirmed there, its run name): on the finer mesh a wrong multiplier may come right.
     None when no re-run could be made."""
-    labels = [(p, lab) for p, lab in saved_labels(result.s) if p <= int(run.point[reversal - 1])]
-    if not labels:
-        return None
-    p0, lab = labels[-1]
-    start = int(np.flatnonzero(run.point == p0)[0])
-    dsmax = c2.DSMAX / REFINE_FACTOR
-    nmx = int((reversal - start + 1) * REFINE_FACTOR * STEP_MARGIN) + 4 * EXTRA_STEPS
     base = result.name.split(".")[0]
     tag = f"{base}.past{attempt}"
-    sign = 1.0 if c2.DS > 0 else -1.0                 # the sweep's way (see relocate.relocate)
-    c = c2.with_(IRS=lab, DS=sign * dsmax, DSMAX=dsmax, NMX=nmx, NPR=nmx,
-                 NTST=max(REFINE_NTST, int(c2.settings.get("NTST", 0))))
-    try:
-        rb = run_constants(ctx, c, tag, restart=result.s)
-        bridge = within_stops(read_run(ctx, rb, tag), c2)
-    except (AutoError, ParseError):
+    made = _bridge(ctx, run, reversal, result, c2, tag)
+    if made is None:
         return None
+    rb, bridge, _ = made
     heading = np.sign(run.V[reversal] - run.V[reversal - 1])
     account = account_run(bridge)
     if len(bridge.V) < 2 or not np.max(heading * (bridge.V - run.V[reversal])) > FOLD_V_TOL * abs(run.V[reversal]) \
@@ -161,9 +243,6 @@ def restart_past(ctx: RunContext, run: ResonanceCurve, reversal: int, result: Ru
     # the bridge from the reversal's last good orbit on; a sweep from its end (its last
     # label, the EP at NMX) goes on with the sweep's own steps
     j0 = int(np.argmin(np.hypot(bridge.V - run.V[reversal - 1], bridge.amplitude - run.amplitude[reversal - 1])))
-    last = max(s.label for s in read_fort8(rb.s, allow_empty=True))
-    name = f"{base}.on{attempt}"
-    r3 = run_constants(ctx, c2.with_(IRS=last), name, restart=rb.s)
-    run3 = within_stops(read_run(ctx, r3, name), c2)
+    r3, run3 = _sweep_on(ctx, rb, c2, f"{base}.on{attempt}")
     # the bridge's own labels are the sweeps' events met again, or the reversal's
     return "passed", slice_run(bridge, j0, len(bridge.V)).with_events([], [], []), tag, r3, run3
