@@ -400,12 +400,10 @@ def simulate(model: str, *, V, turns: int = 300, transient: int = 100, direction
     """
     from .simulation import compute_simulation
     from .simulation.sweep import check_simulation
-
     model = model_name(model, modes, kinematics)      # every check first, then AUTO and the integration
     speeds, directions, curve_dirs, install = check_simulation(model, parameters, V, turns, transient, directions,
                                                                workers, curves or [], overlay, auto_dir)
-    where, tmp = _in(out, "simulate")
-    say = sink(progress)
+    (where, tmp), say = _in(out, "simulate"), sink(progress)
     try:
         where.mkdir(parents=True, exist_ok=True)
         if overlay and not curve_dirs:
