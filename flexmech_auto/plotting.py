@@ -87,13 +87,20 @@ def fixed_margins(fig, title: str) -> None:
     fig.subplots_adjust(left=0.095, right=0.975, bottom=0.5 / height, top=1 - (0.25 + 0.2 * lines) / height)
 
 
+# zlib level of the PNGs: 1 writes a curve's figure in about 0.6 of the default's (6)
+# time, for files about a third larger (80 against 60 KiB)
+PNG_COMPRESS_LEVEL = 1
+
+
 def save_figure(fig, path: Path, tight: bool = True) -> Path:
     """Write `fig` to `path` atomically (a temporary file, then a rename), at 150 dpi;
     trimmed to its artists when `tight`, else as laid out (`fixed_margins`)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    write_atomic(path, lambda tmp: fig.savefig(tmp, format=path.suffix.lstrip(".") or "png", dpi=150,
-                                               bbox_inches="tight" if tight else None))
+    kind = path.suffix.lstrip(".") or "png"
+    extra = {"pil_kwargs": {"compress_level": PNG_COMPRESS_LEVEL}} if kind == "png" else {}
+    write_atomic(path, lambda tmp: fig.savefig(tmp, format=kind, dpi=150, bbox_inches="tight" if tight else None,
+                                               **extra))
     return path
 
 
