@@ -158,6 +158,9 @@ def boundaries_command(args: argparse.Namespace) -> int:
     else:
         over, R1 = None, _parse_range(args.R1 or "0.01:0.25")
     name, (lo, hi) = (over[0], over[1:]) if over else ("R1", R1)
+    if R1 is not None and "R1" in values:
+        raise ValueError("R1 is the map's parameter: give its range as --R1 a:b, not --set R1=VALUE")
+    request = {**values, "R1": R1} if R1 is not None else values
     option, seed_text = ("--seed-at", args.seed_at) if args.seed_at or not args.seed_R1 else ("--seed-R1", args.seed_R1)
     seed_at = _seeds(seed_text, option) if seed_text else None
     if args.seed_R1 and (args.seed_at or over is not None):
@@ -171,9 +174,9 @@ def boundaries_command(args: argparse.Namespace) -> int:
         raise ValueError(f"--sweep takes a step > 0, got {args.sweep}")
     out = Path(args.out)
     plotting = plotting_ahead()
-    result = compute(args.model, over=over, R1=R1, **speed_options(args), seeds=args.seeds, seed_at=seed_at,
+    result = compute(args.model, over=over, **speed_options(args), seeds=args.seeds, seed_at=seed_at,
                      sweep=args.sweep, amp_max=args.amp_max, out=out, modes=args.modes, kinematics=args.kinematics,
-                     workers=args.workers, scheduler=args.scheduler, progress=True, auto_dir=args.auto_dir, **values)
+                     workers=args.workers, scheduler=args.scheduler, progress=True, auto_dir=args.auto_dir, **request)
     plotting.join()
     from ..plotting import plot_boundaries
 
@@ -184,7 +187,7 @@ def boundaries_command(args: argparse.Namespace) -> int:
         "" if args.kinematics is None else f", {args.kinematics} kinematics")
     title = f"{model}: instability zones over {p}, " + ", ".join(f"{k} = {v:g}" for k, v in values.items())
     plot_boundaries(result.result, result.bands, out / "boundaries.png", title, label_at=label)
-    rig = mapping_of(args, free=(result.parameter if hasattr(result, "parameter") else "R1",))
+    rig = mapping_of(args, free=(p,))
     if rig is not None:          # the same map with the crank speed in rpm as a second axis
         from ..plotting_rig import plot_boundaries_physical
 
