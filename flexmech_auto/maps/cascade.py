@@ -79,6 +79,10 @@ BRANCH_NMX_GROWTH = 4
 # V = 0.3374, 1.1e-3 from its birth at 0.33637, within the wide window's first step of
 # 0.005).
 FIRST_STEP_FRACTION = 16
+# Orbits of a branch's run this close to its flip (V, and the amplitude over amp_max) are
+# the flip's orbit still: a change of the counts among them is its birth (the M = 9.2
+# rig's period-2 branch on DSMAX / 2: a "fold" between two orbits at V = 0.348054).
+BIRTH_TOL = 1e-5
 # Newton iterations with a fresh Jacobian on the doubled branches (AUTO's NWTN; its ITNW
 # is 7): AUTO's Floquet multipliers come from the last Jacobian it built, and with the
 # default NWTN = 3 a step that needs 5 or 6 iterations leaves them off by up to 2.6e-2
@@ -199,9 +203,12 @@ def _switch_cut(parent: "Branch", flip: Event, amp_scale: float, restart: Path, 
         # the parent's squared (its -1 now a second +1), and the change from it to the next
         # orbit is the branch's birth, not an event of the branch
         run = slice_run(run, 1, len(run.V))
+        # and so are the orbits the first short steps find still at the flip (their
+        # multiplier near +1, the parent's -1 squared, on either side of the circle)
+        run = slice_run(run, _leaves(run, flip, amp_scale, BIRTH_TOL), len(run.V))
         # the orbits still next to the flip are the parent's, doubled, to within the gap
         # of their birth: the test starts where the run has left the flip
-        away = _leaves(run, flip, amp_scale)
+        away = _leaves(run, flip, amp_scale, RETURN_TOL)
         retrace = retrace_cut(run, [(k, g) for k, g in saved_gaps(run, result.s) if k >= away]) if len(run.V) else None
         # its own flip left out: near it the branch is still its parent's orbit, doubled;
         # a return up to the first orbit that repeats after half its period ends the branch
@@ -235,11 +242,11 @@ def _switch_cut(parent: "Branch", flip: Event, amp_scale: float, restart: Path, 
     return read
 
 
-def _leaves(run: ResonanceCurve, flip: Event, amp_scale: float) -> int:
-    """The first point of a doubled branch's run farther than RETURN_TOL from the flip it
-    was born at (V, and the amplitude over `amp_scale`); len(run.V) where none is."""
+def _leaves(run: ResonanceCurve, flip: Event, amp_scale: float, tol: float) -> int:
+    """The first point of a doubled branch's run farther than `tol` from the flip it was
+    born at (V, and the amplitude over `amp_scale`); len(run.V) where none is."""
     d = np.hypot(run.V - flip.V, (run.amplitude - flip.amplitude) / amp_scale)
-    far = np.flatnonzero(d > RETURN_TOL)
+    far = np.flatnonzero(d > tol)
     return int(far[0]) if len(far) else len(run.V)
 
 
