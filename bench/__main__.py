@@ -7,7 +7,8 @@ import json
 import sys
 
 # Benchmark modules of this package, in the order they run.
-MODULES = ("fort8_parse", "slider_crank_curve", "boundaries", "events_curve", "whole_call", "scaling", "simulate")
+MODULES = ("fort8_parse", "slider_crank_curve", "boundaries", "events_curve", "whole_call", "scaling", "simulate",
+           "cascade")
 
 
 def main(argv: list[str]) -> int:
