@@ -80,9 +80,13 @@ BRANCH_NMX_GROWTH = 4
 # 0.005).
 FIRST_STEP_FRACTION = 16
 # Orbits of a branch's run this close to its flip (V, and the amplitude over amp_max) are
-# the flip's orbit still: a change of the counts among them is its birth (the M = 9.2
-# rig's period-2 branch on DSMAX / 2: a "fold" between two orbits at V = 0.348054).
-BIRTH_TOL = 1e-5
+# the flip's orbit still, their multiplier near +1 (the parent's -1, squared) on either
+# side of the circle: a change of the counts among them is the branch's birth (the M =
+# 9.2 rig's period-2 branch on DSMAX / 2: a "fold" between two orbits at V = 0.348054;
+# on the wide window, R1 = 0.087, the period-4 branch of the flip at V = 0.281366: eight
+# "folds" and "branch points" within 7e-5 of it).  A flip that close to the branch's
+# birth is the birth, to the 1e-4 a flip is located to.
+BIRTH_TOL = 1e-4
 # Newton iterations with a fresh Jacobian on the doubled branches (AUTO's NWTN; its ITNW
 # is 7): AUTO's Floquet multipliers come from the last Jacobian it built, and with the
 # default NWTN = 3 a step that needs 5 or 6 iterations leaves them off by up to 2.6e-2
