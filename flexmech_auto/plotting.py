@@ -220,8 +220,10 @@ def draw_boundaries(ax, boundaries, bands, label_at: float | None = None) -> Non
     top = [float(np.max(b.p)) for b in bands] + [float(np.max(l.p)) for l in boundaries.loci] + values
     bottom = [float(np.min(b.p)) for b in bands] + [float(np.min(l.p)) for l in boundaries.loci] + values
     if top:
-        # from 0 for a positive parameter (Fig. 5), else from the lowest value drawn
-        low = 0.0 if min(bottom) >= 0 else min(bottom) - 0.03 * (max(top) - min(bottom))
+        # from 0 for a parameter from near 0 (Fig. 5's R1, M from 1 to 10), else from the
+        # lowest value drawn
+        near_zero = 0 <= min(bottom) <= 0.15 * max(top)
+        low = 0.0 if near_zero else min(bottom) - 0.03 * (max(top) - min(bottom))
         ax.set_ylim(low, max(top) + 0.03 * (max(top) - low))
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, loc="upper right")
