@@ -8,7 +8,7 @@ import sys
 
 # Benchmark modules of this package, in the order they run.
 MODULES = ("fort8_parse", "slider_crank_curve", "boundaries", "events_curve", "whole_call", "scaling", "simulate",
-           "cascade")
+           "hidden_zones", "cascade")
 
 
 def main(argv: list[str]) -> int:

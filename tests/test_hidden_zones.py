@@ -1,5 +1,6 @@
 """Flip zones narrower than one sweep step, found (issue 19, item 2): the issue's public
-reproducer.
+reproducer; the narrowest zones of the seeded light-slider family of tests/hidden_family.py
+against its dense scipy referee (the whole family and its ladder: bench/hidden_zones.py).
 
 The slider-crank M = 1.5, mu1 = 0.0395, R1 = 0.09, F = 0.015 has a flip zone 0.613305 -
 0.6167255 on its main branch (Newton shooting on the crank-turn map with scipy monodromy
@@ -13,6 +14,7 @@ the step has its minimum below zero, the step is re-run with smaller steps, and 
 re-run locates both flips.
 """
 import pytest
+from hidden_family import MATCH_TOL, THRESHOLD, compare
 
 from flexmech_auto.analysis.stability import Counts
 from flexmech_auto.continuation.curve import compute_curve
@@ -58,3 +60,13 @@ def test_four_bar_2flex_follower_resonance_loop_jumped_by_a_sweep_step_is_swept_
         assert all(min(abs(v - V) for v in found) <= LOOP_TOL for V in speeds), (kind, sorted(found))
     assert curve.amplitude[(curve.V > 0.57) & (curve.V < 0.58)].max() > 0.17       # the loop's top, 0.18
     assert any(".skip" in r for r in curve.raw), "no re-sweep ran"
+
+
+@pytest.mark.slow
+def test_light_slider_flip_zone_1e_3_wide_is_the_dense_scipy_referees(auto_install, tmp_path):
+    # the family's ladder case mu1 = 0.0412, F = 0.015: a zone 9.50e-4 wide (0.614539 -
+    # 0.615489).  Every flip the referee finds along the branch the pipeline has within
+    # MATCH_TOL (measured 2.7e-8), and no other.  The other cases: bench/hidden_zones.py.
+    result = compare(THRESHOLD[2], tmp_path, auto_install)
+    assert result.referee and not result.missed and not result.spurious, result.summary()
+    assert result.worst_dV <= MATCH_TOL and not result.unresolved, result.summary()
