@@ -12,13 +12,20 @@ cache warm):
   * the brute-force way: time integration (the compiled FUNC under scipy's DOP853) at a
     few crank lengths, locating the first jump and the first period doubling by sweeping V
     and bisecting to 1e-3, extrapolated to the 25 crank lengths of the grid (it finds one
-    jump and one flip per crank length, where the loci give every boundary).
+    jump and one flip per crank length, where the loci give every boundary);
+  * a map over another parameter (issue 21): the S3-V map of `four_bar_2flex` (the
+    follower's stiffness S3 = EI3 / EI from 1 to 10 at the Fig. 8 four-bar, R1 = 0.04,
+    crank speeds V 0.55-0.75 around the follower's parametric resonances), a whole
+    `flexmech boundaries --over S3 1:10` call, cache warm (goal: <= 2 min on 2 cores);
+    `python -m bench.boundaries follower` runs it alone.
 Reports times and ratios; asserts nothing.
 """
 
 from __future__ import annotations
 
 import csv
+import os
+import resource
 import shutil
 import subprocess
 import sys
@@ -40,44 +47,65 @@ VALUES = {"M": 2.0, "mu1": 0.085, "F": 0.0}
 GRID = [round(0.01 * k, 10) for k in range(1, 26)]
 ARGS = ["boundaries", "slider_crank", "--set", "M=2", "--set", "mu1=0.085", "--R1", "0.01:0.25",
         "--V-min", "0.2", "--V-max", "1.4"]
+FOLLOWER_ARGS = ["boundaries", "four_bar_2flex", "--over", "S3", "1:10", "--set", "R1=0.04", "--set", "R3=0.7",
+                 "--set", "R4=0.9", "--set", "M=2", "--set", "mu1=0.01", "--V-min", "0.55", "--V-max", "0.75",
+                 "--amp-max", "0.3", "--workers", "2"]
 BRUTE_R1 = (0.04, 0.12)
 BRUTE_WINDOWS = {0.04: ((0.70, 0.9), (1.0, 1.2)), 0.12: ((0.38, 0.5), (0.5, 0.7))}
 
 
-def _call(extra: list[str], out: Path, cwd: Path) -> float:
+def _call(extra: list[str], out: Path, cwd: Path, args: list[str] = ARGS) -> float:
     """Wall time of one `flexmech boundaries` process."""
     exe = Path(sys.executable).parent / "flexmech"
     t0 = time.perf_counter()
-    subprocess.run([str(exe), *ARGS, *extra, "--out", str(out)], cwd=cwd, check=True,
+    subprocess.run([str(exe), *args, *extra, "--out", str(out)], cwd=cwd, check=True,
                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     return time.perf_counter() - t0
 
 
-def _loci(path: Path) -> dict:
+def _loci(path: Path, parameter: str = "R1") -> dict:
     loci = {}
     for row in csv.DictReader(path.open()):
-        loci.setdefault((int(row["locus"]), row["type"]), []).append((float(row["R1"]), float(row["V"])))
+        loci.setdefault((int(row["locus"]), row["type"]), []).append((float(row[parameter]), float(row["V"])))
     return {k: np.array(v) for k, v in loci.items()}
 
 
-def _farthest(a: dict, b: dict, lo: float, hi: float) -> float:
-    """Largest distance (in the (R1, V) plane) from a point of a locus of `a`, inside
-    (lo, hi) by 1e-3, to the loci of its type in `b`."""
-    worst = 0.0
-    for (_, kind), P in a.items():
-        P = P[(P[:, 0] > lo + 1e-3) & (P[:, 0] < hi - 1e-3)]
-        best = np.full(len(P), np.inf)
-        for (_, other), Q in b.items():
-            if other != kind or len(Q) < 2:
-                continue
-            q0, d = Q[:-1], np.diff(Q, axis=0)
-            t = np.clip(((P[:, None, :] - q0) * d).sum(-1) / np.maximum((d * d).sum(-1), 1e-300), 0, 1)
-            best = np.minimum(best, np.linalg.norm(q0 + t[..., None] * d - P[:, None, :], axis=-1).min(axis=1))
-        worst = max(worst, float(best.max()) if len(best) else 0.0)
-    return worst
+def _load() -> str:
+    return "{:.2f} {:.2f} {:.2f}".format(*os.getloadavg())
+
+
+def run_follower() -> dict:
+    """The S3-V map of four_bar_2flex as a user runs it: one `flexmech boundaries --over S3`
+    call (the model cache warm from earlier calls), timed, with the CPU its processes
+    used (AUTO included) and the load average around it: on a shared machine the CPU
+    seconds over the 2 cores bound what it would take there alone."""
+    work = Path(tempfile.mkdtemp(prefix="bench-follower-map-"))
+    try:
+        before, cpu0 = _load(), resource.getrusage(resource.RUSAGE_CHILDREN)
+        t_call = _call([], work / "map", work, FOLLOWER_ARGS)
+        cpu1, after = resource.getrusage(resource.RUSAGE_CHILDREN), _load()
+        loci = _loci(work / "map" / "loci.csv", "S3")
+        with (work / "map" / "sweep_events.csv").open() as f:
+            events = list(csv.DictReader(f))
+        curves = len(list((work / "map").glob("S3_*")))
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+    cpu = (cpu1.ru_utime - cpu0.ru_utime) + (cpu1.ru_stime - cpu0.ru_stime)
+    kinds = sorted({k for _, k in loci})
+    res = {"follower_map_call_s": t_call, "follower_map_cpu_s": cpu, "follower_curves": curves,
+           "follower_loci": len(loci), "follower_loci_types": kinds, "follower_events": len(events),
+           "load_before": before, "load_after": after}
+    print("four_bar_2flex S3-V map, S3 1-10, V 0.55-0.75, R1 = 0.04 (one `flexmech boundaries --over S3 1:10` call)")
+    print(f"  wall {t_call:8.2f} s, CPU {cpu:.1f} s (AUTO included; / 2 cores = {cpu / 2:.1f} s)   goal <= 120 s")
+    print(f"  {curves} curves, {len(events)} events, {len(loci)} loci ({', '.join(kinds)}); load {before} -> {after}")
+    return res
 
 
 def run() -> dict:
+    return {**run_fig5(), **run_follower()}
+
+
+def run_fig5() -> dict:
     install = AutoInstall.locate()
     work = Path(tempfile.mkdtemp(prefix="bench-boundaries-"))
     try:
@@ -132,4 +160,7 @@ def run() -> dict:
 
 
 if __name__ == "__main__":
-    run()
+    if sys.argv[1:] == ["follower"]:
+        run_follower()
+    else:
+        run()
