@@ -40,7 +40,7 @@ def main(out: Path) -> None:
     # The paper's check on this map (sec. 4.1.1): along the curve at R1 = 0.15, from low
     # to high speed, the events come in the order J1-J2-P3-P4-J5-J6-P7.
     c = fm.curve("slider_crank", R1=0.15, M=2, mu1=0.085, V_min=0.2, V_max=1.4)
-    order = [p.label for p in label_events(c.data)]
+    order = [p.label for p in label_events(c.data, "R1")]
     paper = [f"{'J' if t == 'LP' else 'P'}{k}" for k, t in enumerate(SLIDER_CRANK_M2_R1_015_ORDER, start=1)]
     print(f"R1 = 0.15: {'-'.join(order)} (paper: {'-'.join(paper)})")
 
