@@ -59,6 +59,10 @@ LONG_RUNNING = {
     "tests/test_boundary_map_slider_crank.py": 56,
     "tests/test_modes_study_slider_crank.py": 55,
     "tests/test_four_bar_2flex_stiff.py": 45,
+    # issue 19, not measured on an idle machine: 217 s (the S3 = 3 curve now has its
+    # resonance loop) and 82 s at load 6-8 on 2 cores, halved here
+    "tests/test_follower_study_four_bar.py": 110,
+    "tests/test_hidden_zones.py": 40,
     "tests/test_cascade_slider_crank.py": 43,
     "tests/test_derivation_independent.py": 42,
     "tests/test_user_model.py": 30,
