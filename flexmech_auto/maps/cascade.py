@@ -39,7 +39,7 @@ from pathlib import Path
 import numpy as np
 
 from ..analysis.geometry import segment_distances
-from ..analysis.resonance import Event, ResonanceCurve, slice_run
+from ..analysis.resonance import Event, RejectedLabel, ResonanceCurve, slice_run
 from ..analysis.retrace import Retrace, half_period_gap, retrace_cut
 from ..continuation.constants import AutoConstants, sweep_constants
 from ..continuation.curve import DEFAULT_AMP_MAX, compute_curve
@@ -254,6 +254,31 @@ def _leaves(run: ResonanceCurve, flip: Event, amp_scale: float, tol: float) -> i
     return int(far[0]) if len(far) else len(run.V)
 
 
+AT_FLIP = ("the multiplier at +1 of the flip the branch is born at or returns to (the parent's -1, squared), "
+           "not a fold or branch point of the branch: within RETURN_TOL of that flip")
+
+
+def at_its_flips(curve: ResonanceCurve, flips: list, amp_scale: float) -> ResonanceCurve:
+    """The branch without the folds and branch points (events, and +1 changes left
+    unresolved) within RETURN_TOL of the flips it is born at or returns to, rejected
+    (AT_FLIP): there the doubled orbit's multiplier is at +1, and on a strongly unstable
+    branch its side of the circle is beyond the multipliers' accuracy (the wide window's
+    period-4 branch of the flip at V = 0.281366: eight such labels within 7e-5 of it; its
+    period-8 branch of V = 0.336231: a fold and a branch point at its parent's flip)."""
+    def near(V, a):
+        return any(np.hypot(V - f.V, (a - f.amplitude) / amp_scale) <= RETURN_TOL for f in flips)
+
+    plus_one = [e for e in curve.events if e.type in ("LP", "BP") and near(e.V, e.amplitude)]
+    gone = [u for u in curve.unresolved if u.kind in ("LP", "BP") and near(u.V[0], u.amplitude[0])
+            and near(u.V[1], u.amplitude[1])]
+    if not plus_one and not gone:
+        return curve
+    rejected = [RejectedLabel.of(e, AT_FLIP) for e in plus_one] + [
+        RejectedLabel(u.kind, u.V[0], u.amplitude[0], u.source, 0, AT_FLIP + " (a change of the counts)") for u in gone]
+    return curve.with_events([e for e in curve.events if all(e is not x for x in plus_one)],
+                             list(curve.rejected) + rejected, [u for u in curve.unresolved if u not in gone])
+
+
 def doubled_branch(model: Model, params: dict, parent: Branch, flip: Event, number: int, where: Path,
                    V_min: float, V_max: float, amp_max: float, say: Say, workers: int | None = None
                    ) -> tuple[Branch | None, int, str | None]:
@@ -296,12 +321,12 @@ def doubled_branch(model: Model, params: dict, parent: Branch, flip: Event, numb
         ctx.tell(f"  branch {number}: " + (f"dropped, it only retraces its parent ({reason})" if dropped
                                            else "AUTO could not switch at the flip"))
         return None, own.runs, reason or None
-    curve = ways[0].run
+    ends = tuple(w.note.returned for w in ways if w.note.returned is not None)
+    curve = at_its_flips(ways[0].run, [flip, *ends], amp_scale)
     curve = replace(curve, raw=own.raw_files(raw))
     write_curve_outputs(curve, where, continuation=model.continuation, amplitude=model.amplitude,
                         origin=model.entry.spec.origin, conventions=model.conventions,
                         request={"period": period, "parent": parent.number, "flip_V": flip.V}, cost=own.cost())
-    ends = tuple(w.note.returned for w in ways if w.note.returned is not None)
     # a way cut where it went on along a lower-period orbit; one that only met such an
     # orbit (a bubble's far end, its parent's flip unlocated or a grandparent's) ended there
     # (where it returned to its parent first, that is where it ends)
