@@ -5,8 +5,8 @@ only the compiled FUNC (tests/floquet_sides.py's `Jacobian`) with it.
 The reduced system (the independent coordinates and speeds, the forcing oscillator held
 on its circle x_s = sin u, y_c = cos u) is periodic in the crank angle u: an orbit is a
 fixed point y0 = P(y0) of the map over one turn, its multipliers the eigenvalues of the
-monodromy matrix dP/dy0 (none trivial).  Used by tests/test_hidden_zones.py and
-tests/test_four_bar_2flex_stiff.py.
+monodromy matrix dP/dy0 (none trivial).  Used by tests/hidden_family.py (the referee of
+tests/test_hidden_zones.py and bench/hidden_zones.py).
 """
 from __future__ import annotations
 
@@ -53,13 +53,6 @@ def start_of(solution, n: int):
     with n reduced states (the oscillator's x_s, y_c follow them)."""
     u = solution.u[0]
     return np.array(solution.par, float), u[:n].copy(), float(math.atan2(u[n], u[n + 1]))
-
-
-def flip_function(M) -> float:
-    """det(I + M) over the product of |1 + mu| of the multipliers: -1 or +1 by the parity
-    of the real multipliers beyond -1, the sign that changes at each flip."""
-    mu = np.linalg.eigvals(M)
-    return float(np.real(np.prod(1 + mu)) / np.prod(np.abs(1 + mu)))
 
 
 def n_beyond_minus_one(multipliers) -> int:
