@@ -47,26 +47,31 @@ SHARED = "FLEXMECH_TEST_SHARED"
 CHEAP_FIXTURES = {"auto_install", "auto_install_for_demos", "exe_cache", "example_output", "tmp_path_factory",
                   "tmpdir_factory", "worker_id", "testrun_uid", "monkeypatch", "cache", "pytestconfig",
                   "record_testsuite_property"}
-# Seconds of the longest test files on one pytest-xdist worker of two (make test, the
-# machine otherwise idle, measured with --durations=0): under xdist they are handed out
-# longest first, everything else after them in collection order, so that the two workers
-# finish together.  The examples come before the docs build, which takes their runs.
+# Seconds of the longest test files on one pytest-xdist worker of two (make test on a
+# clean clone, the machine otherwise idle, --durations=0 summed by file; 2026-12-21 19:20,
+# 1048 tests in 21 min 45 s): under xdist they are handed out longest first, everything
+# else after them in collection order, so that the two workers finish together.  The
+# examples come before the docs build, which takes their runs.
 LONG_RUNNING = {
-    "tests/test_events_family.py": 270,
-    "tests/test_simulate_slider_crank.py": 95,
-    "tests/test_examples.py": 70,
-    "tests/test_four_bar_paper.py": 64,
-    "tests/test_boundary_map_slider_crank.py": 56,
-    "tests/test_modes_study_slider_crank.py": 55,
-    "tests/test_four_bar_2flex_stiff.py": 45,
-    # issue 19, not measured on an idle machine: 217 s (the S3 = 3 curve now has its
-    # resonance loop) and 82 s at load 6-8 on 2 cores, halved here
-    "tests/test_follower_study_four_bar.py": 110,
-    "tests/test_hidden_zones.py": 40,
-    "tests/test_cascade_slider_crank.py": 43,
-    "tests/test_derivation_independent.py": 42,
-    "tests/test_user_model.py": 30,
-    "tests/test_docs.py": 20,
+    "tests/test_events_family.py": 510,
+    "tests/test_modes_study_slider_crank.py": 320,
+    "tests/test_examples.py": 312,
+    "tests/test_simulate_slider_crank.py": 230,
+    "tests/test_four_bar_2flex_stiff.py": 179,
+    "tests/test_four_bar_paper.py": 130,
+    "tests/test_cascade_slider_crank.py": 92,
+    "tests/test_boundary_map_slider_crank.py": 85,
+    "tests/test_follower_study_four_bar.py": 79,
+    "tests/test_derivation_independent.py": 63,
+    "tests/test_user_model.py": 62,
+    "tests/test_boundaries_over_parameter.py": 38,
+    "tests/test_docs_claims.py": 37,
+    "tests/test_boundaries_slider_crank.py": 37,
+    "tests/test_safe_speeds.py": 26,
+    "tests/test_hidden_zones.py": 25,
+    "tests/test_cascade_rig.py": 22,
+    "tests/test_docs.py": 22,
+    "tests/test_rig_curve.py": 19,
 }
 
 
