@@ -15,15 +15,35 @@ C user file for AUTO with the partitioned FUNC of section 3 -> periodic-orbit co
 
 __version__ = "0.1.0"
 
-from .fortfiles import (ParseError, read_constants, read_fort7, read_fort8, read_fort9,  # noqa: E402
-                        solution_by_label, write_constants)
-from .runner import AutoInstall, RunResult, build_executable, run_auto  # noqa: E402
-from .physical import Rig, SliderCrankRig, load_rig, paper_experiment_rig, paper_rig  # noqa: E402
-from .api import BoundaryMap, CascadeMap, Curve, boundaries, cascade, curve, load_curve, simulate  # noqa: E402
-from .continuation.rig import model_rig  # noqa: E402
-from .studies.safe_speeds import safe_speeds  # noqa: E402
+from importlib import import_module  # noqa: E402
+
+# Where each re-exported name lives.  They load on first use (PEP 562), so that a warm
+# `flexmech curve` imports what the curve needs and not the maps, rigs and studies: the
+# CLI's `import flexmech_auto` took 0.6 s of a 2.2 s call on a loaded machine.
+_WHERE = {
+    **dict.fromkeys(("ParseError", "read_constants", "read_fort7", "read_fort8", "read_fort9", "solution_by_label",
+                     "write_constants"), "fortfiles"),
+    **dict.fromkeys(("AutoInstall", "RunResult", "build_executable", "run_auto"), "runner"),
+    **dict.fromkeys(("Rig", "SliderCrankRig", "load_rig", "paper_experiment_rig", "paper_rig"), "physical"),
+    **dict.fromkeys(("BoundaryMap", "CascadeMap", "Curve", "boundaries", "cascade", "curve", "load_curve", "simulate"),
+                    "api"),
+    "model_rig": "continuation.rig",
+    "safe_speeds": "studies.safe_speeds",
+}
 
 __all__ = ["AutoInstall", "BoundaryMap", "CascadeMap", "Curve", "cascade", "ParseError", "RunResult", "SliderCrankRig", "boundaries",
            "build_executable", "curve", "load_curve", "paper_experiment_rig", "read_constants", "read_fort7",
            "read_fort8", "read_fort9", "run_auto", "simulate", "solution_by_label", "write_constants", "__version__",
            "Rig", "load_rig", "paper_rig", "model_rig", "safe_speeds"]
+
+
+def __getattr__(name: str):
+    if name in _WHERE:
+        value = getattr(import_module(f"{__name__}.{_WHERE[name]}"), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))

@@ -35,3 +35,14 @@ def test_a_family_name_gives_its_function_also_after_its_module_is_imported():
             "print(callable(four_bar) and callable(slider_crank) and four_bar.__name__, type(m.slider_crank).__name__)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.split() == ["four_bar", "function"]
+
+
+def test_package_import_loads_no_submodule_until_a_name_is_used():
+    # flexmech_auto's re-exports load on first use: `import flexmech_auto` (the CLI's
+    # first line) imports neither numpy nor the maps, rigs and studies
+    code = ("import sys, flexmech_auto as fm\n"
+            "before = sorted(m for m in sys.modules if m.startswith('flexmech_auto.') or m == 'numpy')\n"
+            "fm.read_fort7, fm.Curve\n"
+            "print(before, callable(fm.read_fort7), fm.Curve.__module__, set(fm.__all__) <= set(dir(fm)))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.split() == ["[]", "True", "flexmech_auto.api.results", "True"]
