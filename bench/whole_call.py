@@ -21,6 +21,10 @@ Measured side by side in one run (warm calls and careful runs interleaved):
     LP/PD labels are listed next to the call's events.
   * the ratio careful / warm, best against best and median against median, each against
     GOAL_RATIO, and the warm call against GOAL_SECONDS.
+  * map: the default Fig. 5 map, the whole warm ``flexmech boundaries`` call of MAP_CALL
+    (paper Fig. 5: M = 2, mu1 = 0.085, R1 0.01-0.25, V 0.2-1.4; 4 seed curves, the
+    curves its loci ask for, the loci), MAP_REPEATS times interleaved with the careful
+    runs, and its ratio to the one careful curve (issue 22: at most GOAL_MAP_RATIO).
   * breakdown of one warm call (a fresh process with time marks, median of
     BREAKDOWN_REPEATS): Python start, imports, compute_curve (of which AUTO, events.json
     "cost"), waiting for the plotting warm-up thread, plotting, and the rest up to exit.
@@ -69,6 +73,10 @@ BREAKDOWN_REPEATS = 3
 START_REPEATS = 7
 CAREFUL = dict(NTST=120, DSMAX=2.5e-3, DS=2.5e-3, JAC=0, NMX=20000)
 GOAL_RATIO = 8.0                 # issue 22, item 7 (was 5 in the speed issue)
+MAP_CALL = ["boundaries", MODEL, "--set", "M=2", "--set", "mu1=0.085", "--R1", "0.01:0.25", "--V-min", "0.2",
+            "--V-max", "1.4"]
+MAP_REPEATS = 3
+GOAL_MAP_RATIO = 1.5             # issue 22, item 7: the map / the careful curve
 GOAL_SECONDS = 0.8
 # seconds of calls per kind in the tight C loop of FUNC
 FUNC_LOOP_SECONDS = 1.0
@@ -79,11 +87,11 @@ def flexmech_command() -> Path:
     return Path(sys.executable).parent / "flexmech"
 
 
-def _call(out: Path, env: dict, cwd: Path) -> float:
-    """Wall seconds of one `flexmech curve` process into the fresh directory `out`."""
+def _call(out: Path, env: dict, cwd: Path, call: list[str] = CALL) -> float:
+    """Wall seconds of one `flexmech` process (`call`, the curve) into the fresh directory `out`."""
     shutil.rmtree(out, ignore_errors=True)
     start = time.perf_counter()
-    subprocess.run([str(flexmech_command()), *CALL, "--out", str(out)], check=True, capture_output=True,
+    subprocess.run([str(flexmech_command()), *call, "--out", str(out)], check=True, capture_output=True,
                    env=env, cwd=cwd)
     return time.perf_counter() - start
 
@@ -491,11 +499,15 @@ def run() -> dict:
     with tempfile.TemporaryDirectory(prefix="flexmech-bench-whole-call-") as tmp:
         tmp = Path(tmp)
         _call(tmp / "warmup", env, tmp)                         # fills the model cache (untimed)
-        warm, careful = [], []
+        _call(tmp / "map-warmup", env, tmp, MAP_CALL)           # untimed, as the curve's first call
+        warm, careful, maps = [], [], []
         for k in range(WARM_REPEATS):                           # side by side: interleaved
             warm.append(_call(tmp / f"warm{k}", env, tmp))
             if k < CAREFUL_REPEATS:
                 careful.append(careful_run(model, tmp / f"careful{k}"))
+            if k < MAP_REPEATS:
+                maps.append(_call(tmp / f"map{k}", env, tmp, MAP_CALL))
+        map_curves = len(list((tmp / "map0").glob("R1_*")))
         cold = []
         for k in range(COLD_REPEATS):
             cache = tmp / f"cold-cache{k}"
@@ -514,6 +526,7 @@ def run() -> dict:
     careful_median = statistics.median(careful_all)
     ratio = best_careful["auto_s"] / warm_best
     ratio_median = careful_median / warm_median
+    map_ratio, map_ratio_median = min(maps) / best_careful["auto_s"], statistics.median(maps) / careful_median
     result = {
         "loadavg_before": load_before, "loadavg_after": load_after,
         "warm_best_s": warm_best, "warm_median_s": warm_median, "warm_all_s": warm,
@@ -527,6 +540,10 @@ def run() -> dict:
         "goal_ratio_met_median": ratio_median >= GOAL_RATIO,
         "goal_seconds": GOAL_SECONDS, "goal_seconds_met_best": warm_best <= GOAL_SECONDS,
         "goal_seconds_met_median": warm_median <= GOAL_SECONDS,
+        "map_s_all": maps, "map_curves": map_curves,
+        "ratio_map_over_careful_best": map_ratio, "ratio_map_over_careful_median": map_ratio_median,
+        "goal_map_ratio": GOAL_MAP_RATIO, "goal_map_ratio_met_best": map_ratio <= GOAL_MAP_RATIO,
+        "goal_map_ratio_met_median": map_ratio_median <= GOAL_MAP_RATIO,
         "call_cost": doc["cost"],
         "events_call_vs_careful": events,
         "breakdown_median_s": parts,
@@ -545,6 +562,10 @@ def run() -> dict:
           f"sweep {best_careful['sweep_s']:.3f}, {best_careful['points']} points)")
     print(f"  ratio careful / warm, best / median  {ratio:7.2f}x / {ratio_median:5.2f}x  (goal >= {GOAL_RATIO:g}x: "
           f"{met(ratio >= GOAL_RATIO)} / {met(ratio_median >= GOAL_RATIO)})")
+    print(f"  Fig. 5 map (`flexmech {' '.join(MAP_CALL)}`, {map_curves} curves), best / median of {MAP_REPEATS}: "
+          f"{min(maps):7.3f} / {statistics.median(maps):7.3f} s = {map_ratio:.2f}x / {map_ratio_median:.2f}x the careful "
+          f"curve (goal <= {GOAL_MAP_RATIO:g}x: {met(map_ratio <= GOAL_MAP_RATIO)} / "
+          f"{met(map_ratio_median <= GOAL_MAP_RATIO)})")
     for p in events["pairs"]:
         print(f"  {p['type']}: call V = {p['call_V']:.7f}, careful V = {p['careful_V']}, |diff| = {p['abs_diff']}")
     print("  one warm call, median of %d (s):" % BREAKDOWN_REPEATS)
