@@ -37,8 +37,8 @@ from ..analysis.resonance import RejectedLabel, ResonanceCurve, Unresolved, chai
 from ..fortfiles import ParseError, read_fort8
 from ..runner import AutoError, RunResult
 from .constants import SWEEP_STEPS, AutoConstants
-from .relocate import (EXTRA_STEPS, REFINE_FACTOR, REFINE_NTST, RERUN_WORKERS, STEP_MARGIN, group_changes,
-                       relocate, saved_labels)
+from .relocate import (EXTRA_STEPS, REFINE_FACTOR, REFINE_NTST, RERUN_WORKERS, STEP_MARGIN, Restart,
+                       group_changes, relocate, saved_labels)
 from .run import RunContext, read_run, run_constants, within_stops
 
 # A sweep that reverses without a fold is restarted past the reversal at most this often.
@@ -59,11 +59,12 @@ REVERSAL_KEPT = ("the continuation turns in V where no multiplier is near +1, al
 
 
 def settle(ctx: RunContext, run: ResonanceCurve, result: RunResult, constants: AutoConstants,
-           seed: Path | None = None, refine: bool = True) -> tuple[ResonanceCurve, list[str]]:
+           seed: Path | Restart | None = None, refine: bool = True) -> tuple[ResonanceCurve, list[str]]:
     """The run with every event confirmed or located by AUTO, rejected labels and
     unresolved changes attached; and the names of the runs that make it (a restart past
-    a reversal chains runs).  `seed` is the solutions file whose label UZ1 is the run's
-    starting orbit (a restart before the run's first label).  Without `refine`, every
+    a reversal chains runs).  `seed` is the run's starting orbit (a restart before the
+    run's first label): a solutions file whose label UZ1 it is, or a `relocate.Restart`
+    (a doubled branch's switch point).  Without `refine`, every
     pending change is reported unresolved, unrun."""
     account = account_run(run, near_misses=refine, hidden=refine)
     if not refine:
@@ -75,7 +76,7 @@ def settle(ctx: RunContext, run: ResonanceCurve, result: RunResult, constants: A
 
 
 def settle_run(ctx: RunContext, run: ResonanceCurve, result: RunResult, constants: AutoConstants,
-               account: RunAccount | None = None, seed: Path | None = None) -> ResonanceCurve:
+               account: RunAccount | None = None, seed: Path | Restart | None = None) -> ResonanceCurve:
     """The run's account with its pending changes re-run (`relocate.relocate`), groups
     in parallel, ``ctx.workers`` at a time (default RERUN_WORKERS).  Each re-run's name
     says which group and round it is (``sweep.r3`` the third group, ``sweep.r3.1`` a
@@ -108,7 +109,7 @@ def settle_run(ctx: RunContext, run: ResonanceCurve, result: RunResult, constant
 
 
 def _settle_sweep(ctx: RunContext, run: ResonanceCurve, account: RunAccount, result: RunResult,
-                  constants: AutoConstants, seed: Path | None, attempt: int) -> tuple[ResonanceCurve, list[str]]:
+                  constants: AutoConstants, seed: Path | Restart | None, attempt: int) -> tuple[ResonanceCurve, list[str]]:
     """`settle_run`, the re-sweep of a step that jumped a resonance's loop
     (`resweep_resonances`) and the restart past a reversal (together at most
     MAX_RESTARTS times along one direction)."""
