@@ -91,3 +91,11 @@ def test_slider_crank_boundaries_refuse_bad_ranges_in_one_line(args, words, caps
     err = capsys.readouterr().err
     assert rc == 2 and err.startswith("flexmech: error:") and len(err.strip().splitlines()) == 1
     assert all(w in err for w in words), err
+
+
+def test_slider_crank_boundaries_over_a_range_with_a_negative_end_is_a_range_not_an_option(capsys, tmp_path):
+    # `--over F -0.05:0.03` (gas forces of both signs): argparse took "-0.05:0.03" for an
+    # unknown option; the range now reaches the map's checks, here those of the speeds
+    rc = main(["boundaries", "slider_crank", "--over", "F", "-0.05:0.03", "--seeds", "0", "--out", str(tmp_path / "b")])
+    err = capsys.readouterr().err
+    assert rc == 2 and err.startswith("flexmech: error:") and "--seeds" in err, err

@@ -4,6 +4,7 @@ input or a failed AUTO run into a one-line error; `command` is the console scrip
 from __future__ import annotations
 
 import gc
+import re
 import sys
 
 from ..runner import AutoError
@@ -25,9 +26,15 @@ def command() -> int:
     return code
 
 
+# A range whose first end is negative (``--over F -0.05:0.03``): argparse would take it
+# for an option.  No option of ours starts with a dash and a digit.
+_NEGATIVE_RANGE = re.compile(r"-\.?\d[\d.eE+-]*:")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    args = parser.parse_args([f" {a}" if _NEGATIVE_RANGE.match(a) else a for a in argv])
     try:
         return args.func(args)
     except (AutoError, ValueError) as err:
