@@ -11,26 +11,32 @@ step of pseudo-arclength h each way: DS = +h and DS = -h, IADS = 0 (the step is 
 2, NPR = 1, ILP = 0 and ISP = 1 (multipliers computed, nothing located, so that AUTO
 cannot land on the event again instead of stepping past it), on a mesh of SIDE_NTST =
 160 intervals.  On that mesh AUTO's multipliers of the side orbits agree with scipy's to
-7e-5 over the whole family (on the sweeps' NTST 40 mesh they differ by up to 1.2e-2 next
-to sharp folds, where the multiplier near +1 changes fast along the branch).
+1e-4 over the full family (tests/test_events_family.py, FLEXMECH_EVENTS_FAMILY=full),
+except next to sc00's fold and flip 2e-7 apart in V at V = 0.9009, where a multiplier
+goes round the circle |z| = 0.85 within a few 1e-6 of arclength: there they differ by up
+to 4.9e-4, on multipliers 0.15 to 0.42 off the circle.  (On the sweeps' NTST 40 mesh they
+differ by up to 1.2e-2 next to sharp folds, where the multiplier near +1 changes fast
+along the branch.)
 
 The step h is the smallest of `H_LADDER` (doubling from 1e-5 to 6.4e-4, then `H_MAX`;
 from an eighth of the distance for an event within 8e-5 of another, `ladder`) at
 which the two side orbits have different counts (`stability.count`) and every
 non-trivial multiplier of both lies at least MARGIN = 1e-3 from the unit circle:
-measurably off it, 100 times COUNT_TOL and 15 times the largest AUTO-scipy difference.
+measurably off it, 100 times COUNT_TOL and 10 times the AUTO-scipy differences near it.
 A label a little away from its event (check_distance up to LABEL_TOL = 1e-2 is accepted;
 a remesh moves a sharp fold further) needs an h that carries the orbits past it: the
-ladder finds it (at most 6.4e-4 over the family).  No other event between: H_MAX is
-the fine run's DSMAX; the test checks that the counts change by exactly one crossing of
-the event's kind, and that both side orbits lie nearer the event than half its distance
-to any other event of the curve (they reach at most 0.26 of it over the family).
+ladder finds it (at most 6.4e-4 over the full family).  No other event between: H_MAX is
+a tenth of the sweep's DSMAX (less than the fine run's DSMAX/4); the test checks that the
+counts change by exactly one crossing of the event's kind, and that both side orbits lie
+nearer the event than half its distance to any other event of the curve (they reach at
+most 0.26 of it over the full family).
 """
 from __future__ import annotations
 
 import ctypes
 import math
 import os
+import resource
 import time
 import traceback
 from dataclasses import dataclass, field
@@ -109,13 +115,15 @@ class SideCheck:
 @dataclass(frozen=True)
 class CaseResult:
     """One parameter set: its base and fine curves (or the error), the side checks of the
-    base curve's events, and the wall-clock seconds of each part."""
+    base curve's events, and the wall-clock seconds of each part (`seconds`) and its CPU
+    seconds, AUTO's included (`cpu`)."""
 
     name: str
     base: object = None
     fine: object = None
     sides: tuple = ()
     seconds: dict = field(default_factory=dict)
+    cpu: dict = field(default_factory=dict)
     error: str = ""
 
 
@@ -267,25 +275,33 @@ def check_event_sides(model_name: str, event, raw: Path, lib: Path, work: Path, 
                                                               for h, a, x, b, y in tried)})
 
 
+def cpu_seconds() -> float:
+    """CPU seconds of this process and of its children waited for (AUTO's runs)."""
+    return sum(r.ru_utime + r.ru_stime for r in (resource.getrusage(resource.RUSAGE_SELF),
+                                                 resource.getrusage(resource.RUSAGE_CHILDREN)))
+
+
 def run_curve(model: str, values: dict, V_min: float, V_max: float, amp_max: float, overrides: dict | None,
               out: str, auto_dir: str):
     """A process-pool job: one curve (on one core, workers=1), with the pipeline's sweep
-    constants or `overrides`.  Returns (curve or None, seconds, error message or "")."""
+    constants or `overrides`.  Returns (curve or None, wall seconds, CPU seconds, error
+    message or "")."""
     os.environ["OMP_NUM_THREADS"] = "1"
-    t = time.perf_counter()
+    t, c = time.perf_counter(), cpu_seconds()
     try:
         curve = compute_curve(model, values, V_min, V_max, out, amp_max=amp_max, install=AutoInstall.locate(auto_dir),
                               progress=None, sweep_overrides=overrides, workers=1)
     except Exception as err:  # reported by the tests of this case, the others go on
-        return None, time.perf_counter() - t, f"{type(err).__name__}: {err}\n{traceback.format_exc(limit=3)}"
-    return curve, time.perf_counter() - t, ""
+        return (None, time.perf_counter() - t, cpu_seconds() - c,
+                f"{type(err).__name__}: {err}\n{traceback.format_exc(limit=3)}")
+    return curve, time.perf_counter() - t, cpu_seconds() - c, ""
 
 
 def run_sides(model: str, events: list, raw: str, lib: str, work: str, V_range, auto_dir: str):
     """A process-pool job: the side checks of a curve's events.  Returns (side checks,
-    seconds)."""
+    wall seconds, CPU seconds)."""
     os.environ["OMP_NUM_THREADS"] = "1"
-    t = time.perf_counter()
+    t, c = time.perf_counter(), cpu_seconds()
     install = AutoInstall.locate(auto_dir)
 
     def nearest(k, e):
@@ -295,4 +311,4 @@ def run_sides(model: str, events: list, raw: str, lib: str, work: str, V_range, 
     sides = tuple(check_event_sides(model, e, Path(raw), Path(lib), Path(work) / str(k), V_range, install,
                                     nearest(k, e))
                   for k, e in enumerate(events))
-    return sides, time.perf_counter() - t
+    return sides, time.perf_counter() - t, cpu_seconds() - c

@@ -1,22 +1,36 @@
 """Every event of a fixed, seeded family of curves checked on its own (issue 9).
 
-The family: 20 slider-cranks drawn with numpy.random.default_rng(SEED) -- M log-uniform in
-[0.5, 10], mu1 in [0.02, 0.15], R1 in [0.01, 0.3], F in [-0.05, 0.03], V in [0.1, 1.35] --
-then 5 four-bars from the same generator: R1 in [0.01, 0.12], R3 in [0.5, 1], R4 in
-[0.7, 1.1] (around the paper's 0.7 and 0.9), M log-uniform in [1, 4], mu1 in [0.01,
-0.05], V in [0.2, 1.35]; a draw `validate` refuses (a four-bar that is no Grashof
+The full family: 20 slider-cranks drawn with numpy.random.default_rng(SEED) -- M
+log-uniform in [0.5, 10], mu1 in [0.02, 0.15], R1 in [0.01, 0.3], F in [-0.05, 0.03], V in
+[0.1, 1.35] -- then 5 four-bars from the same generator: R1 in [0.01, 0.12], R3 in [0.5,
+1], R4 in [0.7, 1.1] (around the paper's 0.7 and 0.9), M log-uniform in [1, 4], mu1 in
+[0.01, 0.05], V in [0.2, 1.35]; a draw `validate` refuses (a four-bar that is no Grashof
 crank-rocker or cannot assemble) is drawn again.  Values are rounded to 4 decimals so
 that a case can be re-run by hand from its test id.  And the issue's own reproducer,
 slider-crank M = 5, mu1 = 0.05, R1 = 0.1, F = 0, with the default amp_max = 0.5.
 
-The family's curves stop at AMP_MAX = 0.3 instead of 0.5: the fine runs (10 times the
-steps on twice the mesh) dominate the cost, and below 0.3 they take 40 % less time
-(the file stays within a few minutes on 2 cores); the reproducer keeps 0.5.
+By default (`make test`) the file checks the first SMALL["slider_crank"] = 8 slider-cranks
+(sc00-sc07) and the first SMALL["four_bar"] = 2 four-bars (fb00, fb01) of that draw, the
+same ids and values as in the full family, and the reproducer: 11 curves.  They cover a
+light slider (sc02, sc03: M < 1), low damping (sc07: mu1 = 0.032; the four-bars' mu1 <=
+0.05), F of both signs (sc00-sc05 F > 0, sc06-sc07 F < 0) and the heaviest curves of the
+family (sc00, sc07: 11 and 12 events).  FLEXMECH_EVENTS_FAMILY=full checks all 26 (a
+verification run: about 4 times the CPU).
+
+The family's curves stop at AMP_MAX = 0.3 instead of 0.5: the fine runs dominate the cost,
+and below 0.3 they take 40 % less time (measured when they were DSMAX/10 runs); the
+reproducer keeps 0.5.
 
 For each parameter set, once (module fixture, the cases spread over a process pool):
 
-* the curve with the pipeline's defaults (`base`) and with FINE sweep constants (DSMAX/10,
-  NTST 80): their events agree one to one, by type, in order of V, within V_TOL = 1e-4.
+* the curve with the pipeline's defaults (`base`: DSMAX 0.01, NTST 40) and with FINE
+  sweep constants (DSMAX/4 = 0.0025, NTST 80; the re-runs scale from them): their events
+  agree one to one, by type, in order of V, within V_TOL = 1e-4.  An event's V is
+  AUTO's Newton solution of its test function on the mesh, so the mesh matters more than
+  the step: over the default family the base and fine runs differ by at most 7.2e-6 in V
+  (sc06), and the fine run agrees with a DSMAX/10 one within 8e-7 (issue9, fb04).  The
+  check fails on a coarser curve: issue9 on NTST 20 misses two folds (V = 0.2131 and
+  0.3012) and leaves 9 changes unresolved.
   Only events inside the comparison domain count (V_min < V < V_max and amplitude <
   amp_max on the curve that has it); an event left without a partner is excused only at
   the domain's edge -- within V_TOL of V_min or V_max, or within EDGE_AMP = 1e-3 of
@@ -53,7 +67,10 @@ pytestmark = [pytest.mark.auto, pytest.mark.slow]
 
 SEED = 9                  # the issue's number
 AMP_MAX = 0.3
-FINE = {"DSMAX": 0.001, "NTST": 80, "NMX": 30000, "NPR": 50}     # the sweep's DSMAX 0.01 / 10
+# The sweep's DSMAX 0.01 / 4 on twice its mesh, the sweep's NMX and NPR scaled with it
+# (the same number of V steps and labels every 0.05 of arclength).
+FINE = {"DSMAX": 0.0025, "NTST": 80, "NMX": 12000, "NPR": 20}
+FINE_TEXT = "DSMAX/4, NTST 80"
 V_TOL = 1e-4
 EDGE_AMP = 1e-3
 # The same event twice: same type, V within V_TOL and amplitude within this, relative.
@@ -107,7 +124,23 @@ def draw_family(seed: int = SEED, n_slider_crank: int = 20, n_four_bar: int = 5)
 
 
 REPRODUCER = Case("issue9", "slider_crank", {"M": 5.0, "mu1": 0.05, "R1": 0.1, "F": 0.0}, 0.1, 1.35, DEFAULT_AMP_MAX)
-CASES = draw_family() + [REPRODUCER]
+# The default family: the first cases of each model of the full draw (ids and values kept).
+SMALL = {"slider_crank": 8, "four_bar": 2}
+FAMILY_ENV = "FLEXMECH_EVENTS_FAMILY"
+
+
+def family_cases(size: str) -> list[Case]:
+    """The cases checked: `size` "full" (all of `draw_family`) or "" (the first SMALL of
+    each model); the reproducer in both."""
+    if size not in ("", "full"):
+        raise ValueError(f"{FAMILY_ENV} must be 'full' or unset, not {size!r}")
+    drawn = draw_family()
+    if size == "":
+        drawn = [c for c in drawn if int(c.name[2:]) < SMALL[c.model]]
+    return drawn + [REPRODUCER]
+
+
+CASES = family_cases(os.environ.get(FAMILY_ENV, ""))
 SLIDER_CRANK = [c for c in CASES if c.model == "slider_crank"]
 FOUR_BAR = [c for c in CASES if c.model == "four_bar"]
 ids = lambda case: case.id
@@ -123,7 +156,8 @@ def family(auto_install, tmp_path_factory):
     libs = {m: str(library(m, out / "lib", auto_install)) for m in sorted({c.model for c in CASES})}
     root = str(auto_install.root)
     start = time.perf_counter()
-    curves, sides, seconds, errors = {}, {}, {c.name: {} for c in CASES}, {c.name: [] for c in CASES}
+    curves, sides, errors = {}, {}, {c.name: [] for c in CASES}
+    seconds, cpu = {c.name: {} for c in CASES}, {c.name: {} for c in CASES}
     # forkserver, not fork: this process may have threads (numpy's BLAS, earlier tests'),
     # and a fork of a threaded process may deadlock (Python >= 3.12 warns of it); the jobs
     # are module-level functions of floquet_sides, importable in a fresh worker
@@ -137,9 +171,9 @@ def family(auto_install, tmp_path_factory):
             done = next(as_completed(jobs))
             case, which = jobs.pop(done)
             if which == "sides":
-                sides[case.name], seconds[case.name]["sides"] = done.result()
+                sides[case.name], seconds[case.name]["sides"], cpu[case.name]["sides"] = done.result()
                 continue
-            curve, seconds[case.name][which], error = done.result()
+            curve, seconds[case.name][which], cpu[case.name][which], error = done.result()
             curves[case.name, which] = curve
             if error:
                 errors[case.name].append(f"{which} curve: {error}")
@@ -148,8 +182,10 @@ def family(auto_install, tmp_path_factory):
                                  libs[case.model], str(out / case.name / "sides"), (case.V_min, case.V_max),
                                  root)] = (case, "sides")
     results = {c.name: CaseResult(c.name, curves[c.name, "base"], curves[c.name, "fine"], sides.get(c.name, ()),
-                                  seconds[c.name], "\n".join(errors[c.name])) for c in CASES}
-    print(f"\nevents family: {len(CASES)} cases in {time.perf_counter() - start:.1f} s on {WORKERS} workers ({out})")
+                                  seconds[c.name], cpu[c.name], "\n".join(errors[c.name])) for c in CASES}
+    total_cpu = sum(sum(v.values()) for v in cpu.values())
+    print(f"\nevents family ({os.environ.get(FAMILY_ENV) or 'default'}): {len(CASES)} cases in "
+          f"{time.perf_counter() - start:.1f} s on {WORKERS} workers, {total_cpu:.0f} CPU-s in the jobs ({out})")
     for c in CASES:
         print("  " + _summary(c, results[c.name]))
     return results
@@ -166,7 +202,7 @@ def _summary(case: Case, result) -> str:
                 for s in found)
     difference = max((max(s.minus.difference, s.plus.difference) for s in found), default=0.0)
     h = max((s.h for s in found), default=0.0)
-    secs = ", ".join(f"{k} {v:.1f} s" for k, v in result.seconds.items())
+    secs = ", ".join(f"{k} {v:.1f} s ({result.cpu.get(k, 0.0):.1f} CPU-s)" for k, v in result.seconds.items())
     return (f"{case.id}: {len(result.base.events)} events (fine {len(result.fine.events)}), {len(pairs)} matched, "
             f"worst |dV| {worst_dV:.1e}, unmatched {len(only_base)}/{len(only_fine)}, unresolved "
             f"{len(result.base.unresolved)}/{len(result.fine.unresolved)}, worst check_distance {worst_check:.1e}, "
@@ -238,7 +274,7 @@ def _check_same_events(family, case: Case):
     extra = [e for e in only_fine if not at_edge(case, e)]
     assert all(abs(a.V - b.V) <= V_TOL for a, b in pairs)
     assert not missing and not extra, (
-        f"{case.id}: the finer run (DSMAX/10, NTST 80) does not give the same events:\n"
+        f"{case.id}: the finer run ({FINE_TEXT}) does not give the same events:\n"
         + "".join(f"  only in the base curve: {_describe(e, result.fine)}\n" for e in missing)
         + "".join(f"  only in the finer curve: {_describe(e, result.base)}\n" for e in extra))
 
