@@ -6,7 +6,8 @@ The reduced system (the independent coordinates and speeds, the forcing oscillat
 on its circle x_s = sin u, y_c = cos u) is periodic in the crank angle u: an orbit is a
 fixed point y0 = P(y0) of the map over one turn, its multipliers the eigenvalues of the
 monodromy matrix dP/dy0 (none trivial).  Used by tests/hidden_family.py (the referee of
-tests/test_hidden_zones.py and bench/hidden_zones.py).
+tests/test_hidden_zones.py and bench/hidden_zones.py) and tests/test_four_bar_2flex_stiff.py
+(the stiff follower's multipliers, the events scipy refutes, the torus of S3 = 1e3).
 """
 from __future__ import annotations
 

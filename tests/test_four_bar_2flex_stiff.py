@@ -52,7 +52,7 @@ from collections import Counter
 
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
+from shooting import crank_turn, shoot, start_of
 
 from flexmech_auto.continuation.constants import PERIODIC_DEFAULTS
 from flexmech_auto.fortfiles import read_fort8, read_fort9, solution_by_label
@@ -115,40 +115,6 @@ def curves(auto_install, tmp_path_factory):
         "S3=1e3": run("four_bar_2flex", AMP_MAX_RIGID, S3=1e3),
         "S3=1e4": run("four_bar_2flex", 0.5, S3=1e4),
     }
-
-
-def _monodromy(func, par, y0, u0, rtol=1e-11):
-    """One crank turn of the variational equations (FUNC's own dfdu), DOP853 at `rtol`:
-    (monodromy matrix of the independent coordinates, closure y(u0 + 2 pi) - y0)."""
-    n = 2 * N_INDEP
-
-    def rhs(u, z):
-        f, J = func.jacobian(np.r_[z[:n], np.sin(u), np.cos(u)], par)
-        return np.r_[f[:n], (J[:n, :n] @ z[n:].reshape(n, n)).ravel()]
-
-    z = solve_ivp(rhs, (u0, u0 + 2 * np.pi), np.r_[y0, np.eye(n).ravel()], method="DOP853",
-                  rtol=rtol, atol=rtol * 1e-2).y[:, -1]
-    return z[n:].reshape(n, n), z[:n] - y0
-
-
-def _shoot(func, par, y0, u0, tol=1e-10, iterations=6, rtol=1e-11):
-    """Newton on the crank-turn map from y0: (the periodic orbit's state at u0, its
-    monodromy matrix, the closure residual)."""
-    y = np.array(y0, float)
-    for _ in range(iterations):
-        M, r = _monodromy(func, par, y, u0, rtol)
-        if np.max(np.abs(r)) < tol:
-            return y, M, float(np.max(np.abs(r)))
-        y = y - np.linalg.solve(M - np.eye(len(y)), r)
-    M, r = _monodromy(func, par, y, u0, rtol)
-    return y, M, float(np.max(np.abs(r)))
-
-
-def _orbit(solution):
-    """(PAR, state at the first mesh point, its crank angle) of an AUTO solution."""
-    n = 2 * N_INDEP
-    u = solution.u[0]
-    return np.array(solution.par, float), u[:n].copy(), float(np.arctan2(u[n], u[n + 1]))
 
 
 def _nontrivial(multipliers):
@@ -257,11 +223,11 @@ def test_four_bar_2flex_follower_multipliers_of_auto_are_its_collocations_and_sc
              and max(abs(s.u[:, 0])) < 0.02 and s.label > 1]
     assert len(small) >= 3
     for sol in small[::3]:
-        par, y0, u0 = _orbit(sol)
+        par, y0, u0 = start_of(sol, 2 * N_INDEP)
         V = par[v_slot]
         auto = _nontrivial(diag[(sol.branch, sol.point)].multipliers)
         assert len(auto) == 2 * N_INDEP
-        M, closure = _monodromy(func, par, y0, u0, rtol=1e-9)
+        M, closure = crank_turn(func, par, y0, u0, rtol=1e-9)
         assert np.max(np.abs(closure)) < 1e-7
         scipy_mu = np.linalg.eigvals(M)
         np.testing.assert_allclose(np.abs(scipy_mu), math.exp(-math.pi * mu1), atol=1e-3)
@@ -284,8 +250,8 @@ def _confirmed(func, event, curve, margin=5e-3):
     """Whether scipy finds, on the exact orbit next to the event's AUTO orbit, the
     multiplier the event claims: |mu| = 1 (TR), +1 (BP, LP) or -1 (PD), within `margin`."""
     sol = solution_by_label(read_fort8(curve.raw[f"s.{event.source}"]), event.label)
-    par, y0, u0 = _orbit(sol)
-    _, M, residual = _shoot(func, par, y0, u0, tol=1e-7, rtol=1e-9)
+    par, y0, u0 = start_of(sol, 2 * N_INDEP)
+    _, M, residual = shoot(func, par, y0, u0, tol=1e-7, rtol=1e-9)
     if not residual < 1e-7:
         raise ShootingFailed(f"{event.type} at V = {event.V:.6g}: closure {residual:.3g} after Newton")
     mu = np.linalg.eigvals(M)
@@ -334,7 +300,7 @@ def test_four_bar_with_S3_1e3_follower_loses_stability_on_a_torus_where_its_and_
         par = np.zeros(layout.npar)
         for name, value in {**FIXED, "S3": 1e3, "V": V, "PERIOD": 2 * np.pi}.items():
             par[layout.parameter_slot(name)] = value
-        y, M, residual = _shoot(func, par, np.array(y0), U0)
+        y, M, residual = shoot(func, par, np.array(y0), U0)
         assert residual < 1e-9 and abs(y[0] - y0[0]) < 1e-4     # the same orbit, converged
         mu = np.linalg.eigvals(M)
         moduli[V] = np.sort(np.abs(mu))[::-1]
