@@ -33,11 +33,12 @@ shooting, time integration; the tests below check the cheap parts again):
   with NTST 640 and 1280).  NTST >= 4 r / V (four intervals per follower oscillation)
   gives AUTO's multipliers to 1e-3 of scipy's; NTST = 2 r / V (160 at V = 0.47) does not
   (arguments off by 1-2 rad).
-* S3 = 1e4: the curve runs (17 s at NTST 40) to the amplitude stop, no overflow or NaN
+* S3 = 1e4: the sweeps run (4 s at NTST 40) to the amplitude stop, no overflow or NaN
   (no FLOWKM warning, every multiplier finite); the folds are four_bar's to 1e-5 in V and
   2e-5 in amplitude.  Its
-  8 TRs, 2 PDs and 1 BP are the follower pair, at |mu| = 0.9993-1.0000 in AUTO: scipy
-  refutes all 11 on AUTO's orbits (closure <= 1e-4; largest |mu| 0.992, the coupler's;
+  8 TRs, 2 PDs and 1 BP (measured before the settling re-ran count changes; the sweeps now
+  label 2 TRs and 1 BP and have 8 TR and 6 LP count changes no label explains) are the
+  follower pair, at |mu| = 0.9993-1.0000 in AUTO: scipy refutes all 11 on AUTO's orbits (closure <= 1e-4; largest |mu| 0.992, the coupler's;
   0.971 at the BP, V = 1.323), and its follower pair (0.94) passes the coupler's with no
   interaction (both moduli constant to 1e-4).  With NTST 1280 the curve has four_bar's
   three folds and nothing else (75 s).
@@ -102,18 +103,22 @@ def func(model, auto_install, tmp_path_factory):
 def curves(auto_install, tmp_path_factory):
     out = tmp_path_factory.mktemp("stiff")
 
-    def run(name, amp_max, **extra):
+    def run(name, amp_max, refine=True, **extra):
         # NTST pinned to the default mesh: these tests are about what AUTO makes of it (and
         # stay fast should the pipeline choose a finer mesh for a stiff mode)
         return compute_curve(name, {**FIXED, **extra}, V_MIN, V_MAX, out / f"{name}_{extra}_{amp_max}",
-                             amp_max=amp_max, install=auto_install, progress=None,
+                             amp_max=amp_max, install=auto_install, progress=None, refine=refine,
                              sweep_overrides={"NTST": PERIODIC_DEFAULTS["NTST"]})
 
     return {
         "rigid": run("four_bar", AMP_MAX_RIGID),
         "rigid_0.5": run("four_bar", 0.5),
         "S3=1e3": run("four_bar_2flex", AMP_MAX_RIGID, S3=1e3),
-        "S3=1e4": run("four_bar_2flex", 0.5, S3=1e4),
+        # S3 = 1e4's sweeps alone (refine=False: its labels confirmed against its counts,
+        # nothing re-run): the settling would re-run its 14 unexplained count changes on
+        # NTST 80 (relocate.REFINE_NTST), 60 re-runs and some 100 s, which is neither the
+        # default mesh these tests are about nor a mesh that resolves the follower
+        "S3=1e4": run("four_bar_2flex", 0.5, refine=False, S3=1e4),
     }
 
 
@@ -265,7 +270,7 @@ def _confirmed(func, event, curve, margin=5e-3):
 # (shooting that does not close, a missing file, a LinAlgError) fails the run.
 @pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
     "NTST 40 puts 121/V = 89-1200 follower oscillations on 160 collocation points: AUTO's follower pair "
-    "sits at |mu| >= 0.999 (scipy: 0.94-0.97) and its 8 TRs, 2 PDs and 1 BP are that pair; the pipeline "
+    "sits at |mu| >= 0.999 (scipy: 0.94-0.97) and the sweeps' 2 TRs and 1 BP are that pair; the pipeline "
     "neither resolves the mode (NTST >= 4 r / V) nor moves such events to `rejected` yet"))
 def test_four_bar_with_S3_1e4_follower_reports_only_torus_and_branch_points_that_scipy_confirms(curves, func):
     curve = curves["S3=1e4"]
