@@ -15,7 +15,7 @@ same ids and values as in the full family, and the reproducer: 11 curves.  They 
 light slider (sc02, sc03: M < 1), low damping (sc07: mu1 = 0.032; the four-bars' mu1 <=
 0.05), F of both signs (sc00-sc05 F > 0, sc06-sc07 F < 0) and the heaviest curves of the
 family (sc00, sc07: 11 and 12 events).  FLEXMECH_EVENTS_FAMILY=full checks all 26 (a
-verification run: about 4 times the CPU).
+verification run: 265 CPU-s of jobs, where the default's 11 took 121 of them).
 
 The family's curves stop at AMP_MAX = 0.3 instead of 0.5: the fine runs dominate the cost,
 and below 0.3 they take 40 % less time (measured when they were DSMAX/10 runs); the
