@@ -27,8 +27,9 @@ REAL_TOL = 1e-10
 # An AUTO label is accepted only when its critical multiplier lies within LABEL_TOL of
 # where its type puts it: |z - 1| for LP and BP, |z + 1| for PD, ||z| - 1| for TR.
 # Measured: the paper's events at amplitudes <= 0.15 lie within 9e-5 of it, the accepted
-# labels of the regression family (tests/test_events_family.py) within 8.4e-3 (NTST 40's
-# multipliers near sharp large-amplitude folds); the false labels of the issue are 0.06
+# labels of the whole regression family (tests/test_events_family.py with
+# FLEXMECH_EVENTS_FAMILY=full) within 8.4e-3 (sc19: NTST 40's multipliers near sharp
+# large-amplitude folds); the false labels of the issue are 0.06
 # (0.988 +- 0.058i), 0.14 (the "17 times" fold) and 0.74 (0.264) away.  A label just
 # outside is not lost: its count change is re-run and located on a finer mesh.
 LABEL_TOL = 1e-2
