@@ -1,11 +1,16 @@
 """Slider-crank of the paper's Fig. 4 (section 4.1.1: M = 2, mu1 = 0.085, F = 0, V 0.1 to
-1.35) with 1, 3 and 4 bending modes and with exact kinematics: the convergence study
+1.35) with 1, 2 and 3 bending modes and with exact kinematics: the convergence study
 (`flexmech_auto.studies.modes`) against the real AUTO, at R1 = 0.04 and 0.2, and its
 bookkeeping (resonance labels of `studies.mode_resonances`, event matching of
 `studies.compare`) on synthetic input.
 
 The AUTO part runs the study once (no boundary maps, exact kinematics with 1 mode only):
-about 40 s on 2 cores, most of it the 4-mode curve at R1 = 0.2.
+109 AUTO runs, 108-141 s on 2 cores at load 4.5-5.5, most of it the 3-mode curves (67 runs).
+With 1, 3 and 4 modes it was 176 runs and 617 s at load 6 (the 4-mode curves 99 runs, most
+of them re-runs of steps `analysis.hidden` flags: the damped higher modes' pairs, all at
+|mu| = exp(-pi mu1) = 0.766, mode 4's turning 1.4 rad per sweep step at V = 0.85); 3
+against 4 modes then agreed within 3.35e-7 (R1 = 0.04) and 1.354e-6 (R1 = 0.2) over the
+events all shared.
 """
 import csv
 import io
@@ -20,13 +25,14 @@ from flexmech_auto.studies.mode_resonances import Resonance, nearest_resonance, 
 from flexmech_auto.studies.modes import run_modes_study
 
 R1_CASES = (0.04, 0.2)
-MODES = (1, 3, 4)
+MODES = (1, 2, 3)
+MIDDLE, MOST = MODES[1], MODES[-1]
 # The convergence claims (below), each the tolerance that backs it: the largest relative
-# change of V against 4 modes, over the events the 1-, 3- and 4-mode curves share, with 1
-# and with 3 modes.  Measured 2026-12-21:
-#   R1 = 0.04 (3 events): 1 mode 1.452e-4 (the PD at 1.0715), 3 modes 3.35e-7 (the same PD);
-#   R1 = 0.2  (7 events): 1 mode 3.912e-4 (the LP at 0.3642), 3 modes 1.354e-6 (the PD at 0.5784).
-CONVERGENCE_TOL = {0.04: {1: 1.5e-4, 3: 4e-7}, 0.2: {1: 4e-4, 3: 1.4e-6}}
+# change of V against 3 modes, over the events the 1-, 2- and 3-mode curves share, with 1
+# and with 2 modes.  Measured 2026-12-21:
+#   R1 = 0.04 (3 events): 1 mode 1.449e-4 (the PD at 1.0714), 2 modes 5.65e-6 (the same PD);
+#   R1 = 0.2  (7 events): 1 mode 3.917e-4 (the LP at 0.3641), 2 modes 1.394e-5 (the LP at 0.3041).
+CONVERGENCE_TOL = {0.04: {1: 1.5e-4, 2: 6e-6}, 0.2: {1: 4e-4, 2: 1.4e-5}}
 
 
 @pytest.fixture(scope="module")
@@ -37,7 +43,7 @@ def study(auto_install, tmp_path_factory):
 
 
 def _shared(groups):
-    """The events that the 1-, 3- and 4-mode curves all have."""
+    """The events that the 1-, 2- and 3-mode curves all have."""
     return [g for g in groups if all(g.members[n] is not None for n in MODES)]
 
 
@@ -48,26 +54,27 @@ def _shared(groups):
 @pytest.mark.auto
 @pytest.mark.slow
 @pytest.mark.parametrize("R1", R1_CASES)
-def test_slider_crank_events_with_3_and_4_modes_agree_closer_than_1_mode_with_4(study, R1):
-    # The relative changes of V against 4 modes, over the events all three share, are at
-    # most CONVERGENCE_TOL[R1]: R1 = 0.04 (3 events): 1 mode 1.5e-4, 3 modes 4e-7; R1 = 0.2
-    # (7 events): 1 mode 4e-4, 3 modes 1.4e-6 (measured: see CONVERGENCE_TOL).  Demanded
-    # too: every event closer with 3 modes than with 1, and the largest 3-mode change at
-    # least ten times below the largest 1-mode one.
+def test_slider_crank_events_with_2_and_3_modes_agree_closer_than_1_mode_with_3(study, R1):
+    # The relative changes of V against 3 modes, over the events all three share, are at
+    # most CONVERGENCE_TOL[R1]: R1 = 0.04 (3 events): 1 mode 1.5e-4, 2 modes 6e-6; R1 = 0.2
+    # (7 events): 1 mode 4e-4, 2 modes 1.4e-5 (measured: see CONVERGENCE_TOL).  Demanded
+    # too: every event closer with 2 modes than with 1, and the largest 2-mode change at
+    # least ten times below the largest 1-mode one (measured: 26 and 28 times).
+    assert study.groups[R1][0].reference == MOST
     shared = _shared(study.groups[R1])
     assert len(shared) >= 3, [(g.type, g.representative.V) for g in study.groups[R1]]
     for g in shared:
-        assert abs(g.change(3)) <= abs(g.change(1)), (g.type, g.V(1), g.V(3), g.V(4))
+        assert abs(g.change(MIDDLE)) <= abs(g.change(1)), (g.type, g.V(1), g.V(MIDDLE), g.V(MOST))
     worst1 = max(abs(g.change(1)) for g in shared)
-    worst3 = max(abs(g.change(3)) for g in shared)
-    assert worst3 <= worst1 / 10, (worst1, worst3)
+    worst_middle = max(abs(g.change(MIDDLE)) for g in shared)
+    assert 0 < worst_middle <= worst1 / 10, (worst1, worst_middle)
     assert worst1 <= CONVERGENCE_TOL[R1][1], worst1
-    assert worst3 <= CONVERGENCE_TOL[R1][3], worst3
+    assert worst_middle <= CONVERGENCE_TOL[R1][MIDDLE], worst_middle
 
 
 @pytest.mark.auto
 @pytest.mark.slow
-def test_slider_crank_r1_004_one_mode_finds_every_event_of_four_modes(study):
+def test_slider_crank_r1_004_one_mode_finds_every_event_of_three_modes(study):
     # At R1 = 0.04 (the paper's LP 0.8034, LP 0.5252, PD 1.0714) the higher modes add no
     # event and remove none: every group has all three mode counts.
     assert [g.status for g in study.groups[0.04]] == ["all"] * len(study.groups[0.04])
@@ -76,8 +83,9 @@ def test_slider_crank_r1_004_one_mode_finds_every_event_of_four_modes(study):
 @pytest.mark.auto
 @pytest.mark.slow
 def test_slider_crank_r1_02_events_only_with_more_modes_are_on_unstable_orbits_the_second_mode_carries(study):
-    # At R1 = 0.2 the 3- and 4-mode curves have events the 1-mode curve has not (measured:
-    # 9, at V 0.80-1.28, on a branch that the 1-mode curve lacks).  On their orbits mode 2
+    # At R1 = 0.2 the 2- and 3-mode curves have events the 1-mode curve has not (measured:
+    # 10, at V 0.68-1.28, 6 with 2 and 3 modes, 3 with 3 only, 1 with 2 only (the LP at
+    # 0.6817), on a branch that the 1-mode curve lacks).  On their orbits mode 2
     # carries max|gamma_2| / max|gamma_1| = 0.150-0.566 (the largest higher mode there is
     # always k = 2), against at most 0.023 at the events that one mode has too; and every
     # one of them lies on orbits already unstable on both sides (1-mode Fig. 5: R1 = 0.2,
@@ -101,8 +109,9 @@ def test_slider_crank_r1_02_events_only_with_more_modes_are_on_unstable_orbits_t
 def test_slider_crank_r1_02_new_events_near_v_080_sit_at_mode_2_resonance_with_fifth_harmonic(study):
     # Mode 2's scaled natural frequency is 4 / V per crank radian: with the fifth crank
     # harmonic it resonates at V = 4/5.  The new events near V = 0.80 (measured: PD
-    # 0.80131, LP 0.80131, PD 0.80927 with 4 modes; their orbits have max|gamma_2| =
-    # 0.56 max|gamma_1|) are labelled with that resonance, 0.0013-0.0093 from it.
+    # 0.80130, LP 0.80130, PD 0.80902 with 3 modes, none with 2; their orbits have
+    # max|gamma_2| = 0.56 max|gamma_1|) are labelled with that resonance, 0.0013-0.0090
+    # from it.
     # Demanded: at least one new event within 0.02 of V = 0.8, each such labelled (mode
     # 2, n = 5) and within 0.01 of it; the neighbouring resonances (n <= 12, modes <= 3)
     # lie 0.018 apart there, so the label is not a foregone conclusion.
