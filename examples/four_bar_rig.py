@@ -16,13 +16,7 @@ import argparse
 import tempfile
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-
-import flexmech_auto as fm  # noqa: E402
-from flexmech_auto.plotting_rig import physical_axes  # noqa: E402
+import flexmech_auto as fm
 
 RIG = Path(__file__).resolve().parent / "four_bar_rig.toml"
 
@@ -40,6 +34,10 @@ def main(out: Path) -> None:
     for e in c.events:
         print(f"{e.type} at {rig.rpm_from_V(e.V):7.1f} rpm (V = {e.V:.5f}), coupler deflection "
               f"{rig.deflection_mm(e.amplitude):.2f} mm, damping ratio there {rig.parameters['mu1'] * e.V / 2:.4f}")
+    import matplotlib
+    matplotlib.use("Agg")                   # files only, no window
+    import matplotlib.pyplot as plt         # here, not at the top: --help stays quick
+    from flexmech_auto.plotting_rig import physical_axes
     fig, ax = plt.subplots(figsize=(7.5, 5.0))
     c.plot(ax=ax, label="four_bar_rig.toml")
     physical_axes(ax, rig)

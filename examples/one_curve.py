@@ -12,12 +12,7 @@ import argparse
 import tempfile
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")                       # files only, no window
-import matplotlib.pyplot as plt  # noqa: E402
-
-import flexmech_auto as fm  # noqa: E402
+import flexmech_auto as fm
 
 
 def main(out: Path) -> None:
@@ -34,6 +29,9 @@ def main(out: Path) -> None:
     back = fm.load_curve(out / "curve")     # the same curve, from the files just written
     assert [(e.type, e.V) for e in back.events] == [(e.type, e.V) for e in c.events]
 
+    import matplotlib
+    matplotlib.use("Agg")                   # files only, no window
+    import matplotlib.pyplot as plt         # here, not at the top: --help stays quick
     fig, ax = plt.subplots(figsize=(7.0, 4.5))
     c.plot(ax=ax)
     ax.set_title("slider-crank, M = 2, mu1 = 0.085, R1 = 0.04 (paper Fig. 4)")

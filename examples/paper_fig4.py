@@ -13,14 +13,9 @@ import argparse
 import tempfile
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-
-import flexmech_auto as fm  # noqa: E402
-from flexmech_auto.analysis.paper import compare_with_paper  # noqa: E402
-from flexmech_auto.reference import SLIDER_CRANK_M2  # noqa: E402
+import flexmech_auto as fm
+from flexmech_auto.analysis.paper import compare_with_paper
+from flexmech_auto.reference import SLIDER_CRANK_M2
 
 CRANK_LENGTHS = (0.04, 0.08, 0.2)
 
@@ -28,6 +23,9 @@ CRANK_LENGTHS = (0.04, 0.08, 0.2)
 def main(out: Path) -> None:
     curves = [fm.curve("slider_crank", R1=R1, M=2, mu1=0.085, F=0, V_min=0.1, V_max=1.35) for R1 in CRANK_LENGTHS]
 
+    import matplotlib
+    matplotlib.use("Agg")                   # files only, no window
+    import matplotlib.pyplot as plt         # here, not at the top: --help stays quick
     fig, ax = plt.subplots(figsize=(7.5, 5.0))
     for c in curves:
         c.plot(ax=ax)                       # one colour per curve, one legend entry per event type

@@ -15,15 +15,11 @@ import argparse
 import tempfile
 from pathlib import Path
 
-import matplotlib
 import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-
-import flexmech_auto as fm  # noqa: E402
-from flexmech_auto.analysis.stability import nontrivial  # noqa: E402
-from flexmech_auto.fortfiles import solution_by_label  # noqa: E402
+import flexmech_auto as fm
+from flexmech_auto.analysis.stability import nontrivial
+from flexmech_auto.fortfiles import solution_by_label
 
 
 def main(out: Path) -> None:
@@ -68,6 +64,9 @@ def main(out: Path) -> None:
     # (the trivial multiplier 1 of the autonomous system dropped: `nontrivial`)
     largest = np.array([np.abs(nontrivial(diagnostics.find(branch.number, pt).multipliers)).max() for pt in branch.pt])
 
+    import matplotlib
+    matplotlib.use("Agg")                   # files only, no window
+    import matplotlib.pyplot as plt         # here, not at the top: --help stays quick
     fig, (left, right) = plt.subplots(1, 2, figsize=(10.0, 3.8))
     left.plot(solution.t * solution.parameter(11), gamma, color="C0")
     left.set_xlabel("crank angle u over one period [rad]")

@@ -6,25 +6,23 @@ crank speed in rpm against the rod's mid-span deflection in inches.
 `fm.paper_experiment_rig()` is the apparatus as a `SliderCrankRig` (an 11.5 in aluminium
 rod, 38 Hz, a 0.478 lb piston, cranks of 0.125 to 1 in); it converts between rpm and V,
 crank lengths and R1, deflections and gamma.  Each crank's resonance curve is computed
-with `fm.curve` from its R1, drawn in rpm and inches into OUT/fig6_rpm.png, and its
-events are printed in rpm next to the speeds the paper reports.  OUT defaults to a new
+with `fm.curve` from its R1, up to the figure's top (a mid-span deflection of 0.2 L,
+`AMP_MAX`), drawn in rpm and inches into OUT/fig6_rpm.png, and its events are printed in
+rpm next to the speeds the paper reports.  OUT defaults to a new
 temporary directory.
 """
 import argparse
 import tempfile
 from pathlib import Path
 
-import matplotlib
 import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-
-import flexmech_auto as fm  # noqa: E402
-from flexmech_auto.physical import (EXPERIMENT_EVENTS, INCH, PAPER_M_PRINTED, PAPER_MU1,  # noqa: E402
+import flexmech_auto as fm
+from flexmech_auto.physical import (EXPERIMENT_EVENTS, INCH, PAPER_M_PRINTED, PAPER_MU1,
                                     PAPER_MU1_PAIRING_V)
 
 RPM_MAX = 2300.0
+AMP_MAX = 0.2                 # the figure's top: the curves stop there
 
 
 def runs(c):
@@ -48,9 +46,12 @@ def main(out: Path) -> None:
     print(f"damping ratio {rig.damping_ratio:g} is mu1 = 2 zeta / V = {rig.mu1(PAPER_MU1_PAIRING_V):.4f} only at "
           f"V = {PAPER_MU1_PAIRING_V:.4f}; the paper uses mu1 = {PAPER_MU1:g} at every speed")
 
+    import matplotlib
+    matplotlib.use("Agg")                   # files only, no window
+    import matplotlib.pyplot as plt         # here, not at the top: --help stays quick
     fig, ax = plt.subplots(figsize=(7.5, 5.0))
     for k, (crank, R1) in enumerate(zip(rig.crank_lengths, rig.crank_ratios)):
-        c = fm.curve("slider_crank", R1=R1, M=PAPER_M_PRINTED, mu1=PAPER_MU1, F=0.0, V_min=0.1,
+        c = fm.curve("slider_crank", R1=R1, M=PAPER_M_PRINTED, mu1=PAPER_MU1, F=0.0, V_min=0.1, amp_max=AMP_MAX,
                      V_max=rig.V_from_rpm(RPM_MAX))
         rpm, inches = rig.rpm_from_V(c.V), rig.deflection(c.amplitude, "in")
         for idx, stable in runs(c):
@@ -67,7 +68,7 @@ def main(out: Path) -> None:
     ax.plot([], [], "s", color="tab:blue", mfc="none", ls="none", label="PD: period doubling")
     ax.set_xlabel("crank speed [rpm]")
     ax.set_ylabel("mid-span rod deflection [in]")
-    ax.set_ylim(0, rig.deflection(0.2, "in"))
+    ax.set_ylim(0, rig.deflection(AMP_MAX, "in"))
     ax.set_title("The M = 9.2 apparatus of section 4.1.2 (paper Fig. 6), analytical curves")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="upper right")

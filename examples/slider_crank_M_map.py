@@ -15,13 +15,9 @@ import argparse
 import tempfile
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-import flexmech_auto as fm  # noqa: E402
+import flexmech_auto as fm
 
 
 def speeds_at(locus, p):
@@ -45,6 +41,9 @@ def main(out: Path) -> None:
         if near:
             v = min(near, key=lambda v: abs(v - e.V))
             print(f"  {e.type} V = {e.V:.6f}: the nearest {e.type} locus crosses M = 2 at V = {v:.6f}")
+    import matplotlib
+    matplotlib.use("Agg")                   # files only, no window
+    import matplotlib.pyplot as plt         # here, not at the top: --help stays quick
     fig, ax = plt.subplots(figsize=(7.5, 5.5))
     b.plot(ax=ax, label_at=2.125)
     ax.axhline(2.0, color="k", lw=0.6)
