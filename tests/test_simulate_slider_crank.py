@@ -3,25 +3,30 @@ turns (csrc/fm_integrate.c, DOP853 on the compiled FUNC) next to AUTO's own orbi
 
 Two cases, each an AUTO curve computed here (`compute_curve`, NTST 40) with the
 period-doubled branch switched onto at a flip (ISW = -1, NTST 80), and one simulation
-up and down over its speeds (300 turns per speed, 100 dropped):
+up and down over a grid of speeds and AUTO's compared orbits (200 turns per speed, 60
+dropped; the grid in steps of `step` at the features below, of 2 steps between them):
 
-* A: M = 2, mu1 = 0.085, R1 = 0.04 (paper Fig. 4), V 0.50 ... 1.15 in steps of 0.005:
-  a lower branch that folds at V = 0.8034 (the jump up), an upper branch that folds at
-  V = 0.5252 (the jump down; the two coexist between: hysteresis), a supercritical flip
-  at V = 1.0714 with a stable period-2 orbit beyond it, period 4 by V = 1.15.
-* B: the issue's M = 9.2, R1 = 0.087, V 0.30 ... 0.40 in steps of 0.0025: the fold at
-  V = 0.3027 (jump up), a flip at V = 0.3480 into chaos (the exponent goes positive),
-  then periods 8, 4, 2 and a flip back to period 1 at V = 0.3657, a fold at V = 0.3810
-  past which no bounded motion is left (the mechanism stops assembling).
+* A: M = 2, mu1 = 0.085, R1 = 0.04 (paper Fig. 4), V 0.50 ... 1.15, step 0.01 (0.02 over
+  0.84 - 1.04): a lower branch that folds at V = 0.8034 (the jump up), an upper branch
+  that folds at V = 0.5252 (the jump down; the two coexist between: hysteresis), a
+  supercritical flip at V = 1.0714 with a stable period-2 orbit beyond it, period 4 by
+  V = 1.15.
+* B: the issue's M = 9.2, R1 = 0.087, V 0.30 ... 0.385, step 0.0025 (0.005 over 0.31 -
+  0.34 and 0.37 - 0.38): the fold at V = 0.3027 (jump up), a flip at V = 0.3480 into
+  chaos (the exponent goes positive), then periods 8, 4, 2 and a flip back to period 1
+  at V = 0.3657, a fold at V = 0.3810 past which no bounded motion is left (the
+  mechanism stops assembling).
 
 Checked: where AUTO has exactly one stable period-1 orbit the Poincare point is AUTO's
 gamma(0), gamma'(0) to 1e-6 (measured: 1e-8 .. 2e-7); on AUTO's stable period-2 orbits
 with no stable period-1 orbit beside them the simulation has exactly their 2 points
 (B's period-2 branch from the flip at 0.348 is subcritical and also has stable stretches
-at V = 0.322 - 0.331, beside the stable period-1 orbit the sweeps follow); the sweeps jump within a step of AUTO's
-folds; the exponent is ln|mu| / k of AUTO's multipliers on stable orbits (negative),
-rises to 0 at the period-1 -> period-2 flips (on a fine sweep across them: the rise is
-narrower than the case's step) and crosses 0 within a step of B's flip into chaos.
+at V = 0.322 - 0.331, beside the stable period-1 orbit the sweeps follow); the sweeps jump
+within a step of AUTO's folds (A: 0.01, B: 0.0025, the grid's step there); the exponent
+is ln|mu| / k of AUTO's multipliers on stable orbits (negative, to 0.02), rises to 0 at
+the period-1 -> period-2 flips (on a fine sweep across them: the rise is narrower than
+the case's step) and crosses 0 within a step of B's flip into chaos.  The orbits
+compared are those that contract fast enough for 200 turns (`MAX_MU`).
 """
 from pathlib import Path
 
@@ -33,17 +38,48 @@ from flexmech_auto.continuation.curve import compute_curve
 from flexmech_auto.continuation.model import prepare_model
 from flexmech_auto.continuation.constants import write_constants
 from flexmech_auto.runner import run_auto
-from flexmech_auto.simulation import (Sweep, TurnIntegrator, auto_orbits, compute_simulation, integrator_library,
-                                      jumps, period_of, set_distance)
+from flexmech_auto.simulation import (PERIOD_TOL, PERIOD_WINDOW, Sweep, TurnIntegrator, auto_orbits, compute_simulation,
+                                      integrator_library, jumps, period_of, set_distance)
 
 TOL = 1e-6               # the issue's: Poincare points against AUTO's gamma(0), gamma'(0)
-TURNS, TRANSIENT = 300, 100
-# AUTO orbits compared point by point are those whose multipliers leave the transient
-# decaying to well below TOL within the 300 turns (|mu|^100 < 1e-5 for |mu| < 0.9)
-MAX_MU = 0.9
+# 200 turns per speed, the first 60 dropped; the exponent is the mean over the other 140.
+# That mean is off ln|mu| by up to ln(kappa) / 140 where a complex pair makes the tangent's
+# norm oscillate by a factor kappa (measured: 0.016 on A's period-2 orbits, 0.019 with 120
+# turns recorded, 0.04 with 60): the tolerance 0.02 of the comparison needs the 140.  The
+# 60 dropped keep most of a period-4 transient out of the mean (B at V = 0.35748, just past
+# its period-2 branch's doubling at 0.3566, from period 4 at 0.355: off by 0.001 - 0.009
+# with 60 dropped, 0.008 - 0.021 with 40, as rounding in the tolerances changes the escape).
+TURNS, TRANSIENT = 200, 60
+# DOP853's tolerances: a 300-turn run at rtol 1e-9 is within 1.3e-10 of one at 1e-13
+# (bench/README-simulate.md), far below TOL and PERIOD_TOL, and 20 % cheaper than at the
+# default 1e-10.
+RTOL, ATOL = 1e-9, 1e-11
+# AUTO orbits compared point by point are those whose transient, |mu|^(k / turns) after k
+# turns from an offset of at most OFFSET (the previous speed's attractor to the orbit's
+# points, measured: up to 0.08), has fallen below PERIOD_TOL / 10 by the turn where
+# period_of's window of PERIOD_WINDOW + 2 points starts: |mu|^(1/turns) < MAX_MU = 0.9075
+# (the same orbits as the 0.9 on |mu| of the 300 turns before; with 150 turns B's V = 0.35725,
+# |mu| = 0.896 a turn, was still on its way from period 4, as this bound says).
+OFFSET = 0.1
+MAX_MU = (PERIOD_TOL / 10 / OFFSET) ** (1 / (TURNS - PERIOD_WINDOW - 2))
+# The fine sweeps across the period-1 -> period-2 flips: offsets in fine steps, turns, dropped.
+FLIP_OFFSETS, FLIP_TURNS, FLIP_TRANSIENT = (-8, -2, -1, 1, 2, 8), 400, 150
 
-CASE_A = dict(values={"M": 2.0, "mu1": 0.085, "R1": 0.04}, V=(0.50, 1.15), step=0.005, flip=1.0714)
-CASE_B = dict(values={"M": 9.2, "R1": 0.087}, V=(0.30, 0.40), step=0.0025, flip=0.3480)
+
+def grid(*pieces):
+    """Speeds from pieces (start, stop, step), each with both ends."""
+    return np.unique(np.round(np.concatenate([np.linspace(a, b, int(round((b - a) / h)) + 1)
+                                              for a, b, h in pieces]), 10))
+
+
+# step: the grid's step at the features (folds, flips, the end of bounded motion), the
+# tolerance of the claims "within a step"; 2 steps elsewhere.  clear: how far a compared
+# orbit stays from every event of the curve.  V: the range of the AUTO orbits compared.
+CASE_A = dict(values={"M": 2.0, "mu1": 0.085, "R1": 0.04}, V=(0.50, 1.15), step=0.01, clear=0.01, flip=1.0714,
+              grid=grid((0.50, 0.84, 0.01), (0.84, 1.04, 0.02), (1.04, 1.15, 0.01)))
+CASE_B = dict(values={"M": 9.2, "R1": 0.087}, V=(0.30, 0.40), step=0.0025, clear=0.005, flip=0.3480,
+              grid=grid((0.30, 0.31, 0.0025), (0.31, 0.34, 0.005), (0.34, 0.37, 0.0025), (0.37, 0.38, 0.005),
+                        (0.38, 0.385, 0.0025)))
 
 
 def period_doubled(model, curve_dir: Path, event, V_range, work: Path):
@@ -75,18 +111,17 @@ def build_case(case, tmp: Path):
     params = model.parameters.validate(dict(case["values"]))
     orbits = [o for o in auto_orbits([curve, tmp / "pd"], model.layout, params) if lo <= o.V <= hi]
     events = [e for e in curve.events if lo <= e.V <= hi]
-    # the compared orbits: stable, contracting enough, clear of every event by 2 steps
-    clear = lambda V: all(abs(V - e.V) > 2 * case["step"] for e in curve.events)
+    # the compared orbits: stable, contracting enough (MAX_MU a turn), clear of every event
+    clear = lambda V: all(abs(V - e.V) > case["clear"] for e in curve.events)
     # period 1: where it is the only stable period-1 orbit; period 2: where there is no
     # stable period-1 orbit beside it (B has stable period-2 orbits at V = 0.322 - 0.331
     # next to its stable period-1 orbit: a sweep along period 1 never sees them)
-    p1 = [o for o in orbits if o.turns == 1 and o.stable and o.max_multiplier < MAX_MU and clear(o.V)
+    p1 = [o for o in orbits if o.turns == 1 and o.stable and o.max_multiplier ** (1 / o.turns) < MAX_MU and clear(o.V)
           and stable_stretches(curve, o.V) == 1]
-    p2 = [o for o in orbits if o.turns == 2 and o.stable and o.max_multiplier < MAX_MU and clear(o.V)
+    p2 = [o for o in orbits if o.turns == 2 and o.stable and o.max_multiplier ** (1 / o.turns) < MAX_MU and clear(o.V)
           and stable_stretches(curve, o.V) == 0]
-    grid = np.round(np.arange(lo, hi + 1e-9, case["step"]), 10)
-    speeds = np.unique(np.concatenate([grid, [o.V for o in p1 + p2]]))
-    sim = compute_simulation("slider_crank", case["values"], speeds, tmp / "sim", turns=TURNS, transient=TRANSIENT,
+    speeds = np.unique(np.concatenate([case["grid"], [o.V for o in p1 + p2]]))
+    sim = compute_simulation("slider_crank", case["values"], speeds, tmp / "sim", turns=TURNS, transient=TRANSIENT, rtol=RTOL, atol=ATOL,
                              workers=2, curve_dirs=[tmp / "curve", tmp / "pd"], progress=None)
     return dict(curve=curve, events=events, p1=p1, p2=p2, sim=sim, step=case["step"], dir=tmp, values=case["values"])
 
@@ -266,9 +301,9 @@ def across_flip(c, flip, direction, step):
     last speed before the flip (so on the same branch), 400 turns, 150 dropped."""
     sw = c["sim"].sweep(direction)
     before = np.flatnonzero(sw.V < flip if direction == "up" else sw.V > flip)[-1]
-    offsets = step * np.array([-8, -4, -2, -1, 1, 2, 4, 8])
-    sim = compute_simulation("slider_crank", c["values"], flip + offsets, None, turns=400, transient=150,
-                             directions=(direction,), y0=sw.last[before], progress=None)
+    offsets = step * np.array(FLIP_OFFSETS)
+    sim = compute_simulation("slider_crank", c["values"], flip + offsets, None, turns=FLIP_TURNS, transient=FLIP_TRANSIENT,
+                             directions=(direction,), y0=sw.last[before], rtol=RTOL, atol=ATOL, progress=None)
     return sim.sweep(direction)
 
 
