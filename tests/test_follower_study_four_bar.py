@@ -1,5 +1,12 @@
 """The four-bar with a flexible follower (issue 12, part 3): the study of
-`flexmech_auto.studies.flexible_follower`, on the Fig. 8 four-bar at R1 = 0.04."""
+`flexmech_auto.studies.flexible_follower`, on the Fig. 8 four-bar at R1 = 0.04.
+
+The study runs once, S3 = 3, over V = 0.1-0.85 (`V_range`; the study's default is Fig. 8's
+0.1-1.35): every fact below lies under V = 0.8, and 0.85 keeps the rigid fold at 0.8196
+and its flexible match at 0.8348 inside.  Below 0.85 the window's curves are the whole
+range's (the flexible one's 29 events alike to 1e-6); the flexible curve costs 37 AUTO runs
+and 25 s instead of 48 runs and 76 s (load 3-4.5), the stretch above 0.85 the dearest.
+"""
 import math
 import re
 
@@ -25,11 +32,20 @@ def test_follower_resonances_are_the_primary_parametric_and_combination_speeds()
     assert label.startswith("follower parametric, n = 6") and dV == pytest.approx(0.70 - 2 * 2.091 / 6)
 
 
+V_RANGE = (0.1, 0.85)
+
+
 @pytest.fixture(scope="module")
 def study(tmp_path_factory, auto_install):
     out = tmp_path_factory.mktemp("follower")
     return run_flexible_follower_study(out, install=auto_install, S3_values=(3.0,), R1_values=(0.04,),
-                                       boundaries=False, progress=None)
+                                       boundaries=False, progress=None, V_range=V_RANGE)
+
+
+def test_flexible_follower_study_refuses_a_reversed_speed_range_before_any_work(tmp_path):
+    with pytest.raises(ValueError, match=r"V_range must be \(V_min, V_max\) with 0 < V_min < V_max"):
+        run_flexible_follower_study(tmp_path / "study", V_range=(0.85, 0.1), progress=None)
+    assert not (tmp_path / "study").exists()
 
 
 @pytest.mark.auto
@@ -62,8 +78,9 @@ _LABEL = re.compile(r"^(?P<family>.+), n = (?P<n>\d+) \(V = (?P<V>[0-9.]+)\), V 
 def test_four_bar_flexible_follower_adds_flips_near_the_follower_parametric_resonances(study):
     # The rigid four-bar at R1 = 0.04 has no flip below V = 0.8; with S3 = 3 the follower's
     # parametric resonance V = 2 r / n (r = 2.09) brings flips near n = 9 (V = 0.4647) and
-    # n = 6 (V = 0.6971).  Measured 2026-12-21: 6 added flips below V = 0.8, at 0.4787 and
-    # 0.4809 (n = 9: +0.0140, +0.0162), 0.6613, 0.7000, 0.7065 (n = 6: -0.0358, +0.0029,
+    # n = 6 (V = 0.6971).  Measured 2026-12-21: 12 added flips below V = 0.8: 0.4779-0.4809
+    # (four, n = 9: +0.0132 to +0.0162), 0.5466-0.5713 (four, on the resonance loop, nearest
+    # the combination |r - 1| / 2 = 0.5456), 0.6613, 0.7000, 0.7065 (n = 6: -0.0358, +0.0029,
     # +0.0094) and 0.6565 (nearest the combination (1 + r) / 5 = 0.6182: +0.0382).
     # Any speed of 0.2-0.8 lies within 0.04 of some resonance (they are at most 0.079
     # apart there), so the distance alone says nothing.  Demanded instead: each flip's label

@@ -131,13 +131,18 @@ def _tag(S3: float | None) -> str:
 
 def run_flexible_follower_study(out, *, install: AutoInstall | None = None, workers: int | None = None,
                                 S3_values=S3_VALUES, R1_values=R1_VALUES, boundaries: bool = True,
-                                progress: Callable[[str], None] | None = print) -> FollowerStudy:
+                                progress: Callable[[str], None] | None = print,
+                                V_range=(V_MIN, V_MAX)) -> FollowerStudy:
     """The study of the module docstring.  A script that calls this keeps its work under
-    ``if __name__ == "__main__":`` (the sweeps' worker processes)."""
+    ``if __name__ == "__main__":`` (the sweeps' worker processes).  `V_range` is the
+    curves' crank-speed range (default Fig. 8's, V_MIN to V_MAX; the maps keep BOUNDARY_V)."""
     say = progress or (lambda m: None)
     S3_values = tuple(float(s) for s in S3_values)
     if not S3_values or min(S3_values) <= 0:
         raise ValueError(f"S3_values must be follower stiffness ratios > 0, got {S3_values}")
+    v_min, v_max = (float(v) for v in V_range)
+    if not 0 < v_min < v_max:
+        raise ValueError(f"V_range must be (V_min, V_max) with 0 < V_min < V_max, got {tuple(V_range)}")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     install = install or AutoInstall.locate()
@@ -148,7 +153,7 @@ def run_flexible_follower_study(out, *, install: AutoInstall | None = None, work
         values = dict(VALUES) if S3 is None else {**VALUES, "S3": S3}
         t = time.perf_counter()
         say(f"[follower] {tag}: curves at R1 = " + ", ".join(f"{r:g}" for r in R1_values))
-        got, sweep = run_sweep(model, values, list(R1_values), V_MIN, V_MAX, out / "curves" / tag, amp_max=AMP_MAX,
+        got, sweep = run_sweep(model, values, list(R1_values), v_min, v_max, out / "curves" / tag, amp_max=AMP_MAX,
                                workers=workers, install=install, progress=say)
         timings[f"curves {tag}"] = time.perf_counter() - t
         problems += [f"{tag}, R1 = {c.p:g}: the curve failed: {c.message}" for c in sweep if c.status == "failed"]
