@@ -6,7 +6,7 @@ computed curves; where one holds only in part, the test says where, by a rule.
 The two statements about amplitudes are checked on a speed grid fixed in advance, every
 0.05 from V = 0.2 to 1.3 (GRID), and on amplitudes from an independent evaluation: time
 integration of the same compiled FUNC (tests/time_domain.py, with the package's DOP853 in
-C, csrc/fm_integrate.c, at rtol 1e-11; the amplitudes from scipy's dense output of each
+C, csrc/fm_integrate.c, at rtol 1e-10; the amplitudes from scipy's dense output of each
 orbit found), a slow run-up of the crank speed that uses no AUTO output.  The run-up's orbit at each grid speed is first matched
 with the AUTO curve (it is the curve's lowest stable orbit there, and agrees with the
 curve's own points to the bounds derived at `_check_curve_against_run_up`).
@@ -46,9 +46,12 @@ GRID = tuple(round(0.2 + 0.05 * k, 2) for k in range(23))
 MESH_SPACING = 2 * 2 * np.pi / (PERIODIC_DEFAULTS["NTST"] * PERIODIC_DEFAULTS["NCOL"])
 # The other way, AUTO's amplitude may exceed the time-domain maximum by its collocation
 # error (NTST = 40, NCOL = 4): measured at most 1.5e-5 relative (fig. 8, R1 = 0.04,
-# V = 1.25); twice that.  The time-domain side is accurate to ~1e-9 (DOP853 at rtol 1e-11,
-# 20001 samples of the dense output).
+# V = 1.25); twice that.  The time-domain side is accurate to ~2e-8 (DOP853 at rtol 1e-10:
+# every run-up amplitude within 1.6e-8 relative of rtol 1e-11's, measured; 20001 samples
+# of the dense output).
 COLLOCATION_TOL = 3e-5
+# DOP853's relative tolerance of the run-ups (atol a tenth of it: states are O(0.01 - 0.5))
+RUN_UP_RTOL = 1e-10
 
 
 @pytest.fixture(scope="module")
@@ -67,9 +70,12 @@ def fig10(auto_install, tmp_path_factory):
 
 def _run_up(values, auto_install, cache):
     # the C integrator: the same amplitudes as scipy's DOP853 through a Python callback
-    # (measured on R1 = 0.08 at every grid speed: 4e-11 relative), some 30 times faster
-    td = TimeDomain("four_bar", values, auto_install, cache, integrator="c")
-    return td, dict(zip(GRID, td.sweep_up(GRID)))
+    # (measured on R1 = 0.08 at every grid speed: 4e-11 relative), some 30 times faster;
+    # at rtol 1e-10 (RUN_UP_RTOL) and in substeps of 0.025: the same orbits as at rtol 1e-11
+    # in substeps of 0.01 (amplitudes within 1.6e-8 relative on all five run-ups), for
+    # some 30 % less integration
+    td = TimeDomain("four_bar", values, auto_install, cache, integrator="c", rtol=RUN_UP_RTOL, atol=RUN_UP_RTOL / 10)
+    return td, dict(zip(GRID, td.sweep_up(GRID, substep=0.025)))
 
 
 @pytest.fixture(scope="module")
@@ -209,7 +215,7 @@ def test_four_bar_longer_follower_amplifies_response_at_only_9_of_23_grid_speeds
     verdict = {}
     for V in GRID:
         a = [run[V].amplitude for run in runs]
-        # each verdict is far from the evaluation's accuracy (~1e-9 relative): every
+        # each verdict is far from the evaluation's accuracy (~2e-8 relative): every
         # neighbouring pair differs by more than 1e-4 relative
         assert min(abs(a[1] - a[0]) / a[1], abs(a[2] - a[1]) / a[2]) > 1e-4, (V, a)
         verdict[V] = "holds" if a[0] < a[1] < a[2] else "reversed" if a[0] > a[1] > a[2] else "mixed"
@@ -235,11 +241,15 @@ def test_four_bar_conventions_clockwise_equals_crossed_by_mirror_symmetry(fig8, 
     # Reflecting the linkage in the ground line turns a counter-clockwise crank on the
     # crossed branch into a clockwise crank on the open one: the two curves must agree
     # (to the continuation's accuracy, 1e-6), while both differ from the default
-    # (counter-clockwise, open) at the 1e-3 level, as issue 6 warns.
+    # (counter-clockwise, open) at the 1e-3 level, as issue 6 warns.  The two are
+    # computed over V = 0.4 - 1.0 (half the work of 0.1 - 1.35), which holds every event
+    # of the default's curve on 0.1 - 1.35 and every one of the clockwise curve's there
+    # (measured: the same four folds, V = 0.440182, 0.474986, 0.493478, 0.819899).
     values = {**FOUR_BAR_FIG8["fixed"], "R1": 0.04}
-    cw = compute_curve("four_bar_cw", values, 0.1, 1.35, tmp_path / "cw", install=auto_install, progress=None)
-    crossed = compute_curve("four_bar_crossed", values, 0.1, 1.35, tmp_path / "x", install=auto_install, progress=None)
+    cw = compute_curve("four_bar_cw", values, 0.4, 1.0, tmp_path / "cw", install=auto_install, progress=None)
+    crossed = compute_curve("four_bar_crossed", values, 0.4, 1.0, tmp_path / "x", install=auto_install, progress=None)
     ccw = fig8[0.04]       # compute_curve("four_bar", values, 0.1, 1.35, ...), the fixture's own call
+    assert all(0.4 < e.V < 1.0 for e in ccw.events) and [e.type for e in cw.events] == ["LP"] * 4
     assert [e.type for e in cw.events] == [e.type for e in crossed.events]
     np.testing.assert_allclose([e.V for e in cw.events], [e.V for e in crossed.events], rtol=1e-6)
     jump_ccw = max(e.V for e in ccw.events_of("LP"))

@@ -43,7 +43,7 @@ from flexmech_auto.continuation.model import prepare_model
 from flexmech_auto.simulation import STATUS_NAMES, TurnIntegrator, integrator_library
 
 TWO_PI = 2.0 * np.pi
-RTOL, ATOL = 1e-11, 1e-13        # DOP853 tolerances of every integration here
+RTOL, ATOL = 1e-11, 1e-13        # DOP853's default tolerances here (TimeDomain's rtol, atol)
 FIXED_POINT_TOL = 1e-10          # Newton's stop: max|P(y) - y| below this
 FD_STEP = 1e-6                   # central differences of the flow (as tests/floquet_check.py)
 AMPLITUDE_SAMPLES = 20001        # dense-output samples of gamma over a turn (see Orbit)
@@ -80,12 +80,12 @@ class Orbit:
 
     @cached_property
     def dense(self):
-        """(u, y(u)) over the turn at AMPLITUDE_SAMPLES points: scipy's DOP853 (RTOL, ATOL)
+        """(u, y(u)) over the turn at AMPLITUDE_SAMPLES points: scipy's DOP853 (the TimeDomain's rtol, atol)
         from `state`, its dense output sampled."""
         td = self.time_domain
         td.par[td.V_slot] = self.V
         sol = solve_ivp(lambda u, y: td.func(y, u), (0.0, TWO_PI), self.state, method="DOP853",
-                        rtol=RTOL, atol=ATOL, dense_output=True)
+                        rtol=td.rtol, atol=td.atol, dense_output=True)
         u = np.linspace(0.0, TWO_PI, AMPLITUDE_SAMPLES)
         return u, sol.sol(u)
 
@@ -131,7 +131,8 @@ class _Func:
 class TimeDomain:
     """A model's FUNC integrated over crank turns at fixed parameter `values` and speed V."""
 
-    def __init__(self, model_name: str, values: dict, auto_install, cache_dir, integrator: str = "scipy"):
+    def __init__(self, model_name: str, values: dict, auto_install, cache_dir, integrator: str = "scipy",
+                 rtol: float = RTOL, atol: float = ATOL):
         if integrator not in ("scipy", "c"):
             raise ValueError(f"integrator {integrator!r}: 'scipy' or 'c'")
         model = prepare_model(model_name, auto_install)
@@ -143,6 +144,7 @@ class TimeDomain:
                                        extra_sources=[CSRC / s for s in CSRC_SOURCES], include_dirs=[CSRC])
         layout = model.layout
         self.integrator = integrator
+        self.rtol, self.atol = rtol, atol        # DOP853's tolerances, both integrators
         self.n = layout.ndim - 2                 # independent coordinates and their speeds
         self.par = np.zeros(layout.npar)
         for name, value in values.items():
@@ -150,7 +152,7 @@ class TimeDomain:
         self.V_slot = layout.parameter_slot("V")
         self.gamma = layout.state.index("gamma")
         self.func = _Func(lib, layout.ndim, self.par)
-        self.turns = TurnIntegrator(lib, layout, rtol=RTOL, atol=ATOL) if integrator == "c" else None
+        self.turns = TurnIntegrator(lib, layout, rtol=rtol, atol=atol) if integrator == "c" else None
 
     def _c_turns(self, V, y0, turns: int, tangent=None, record: bool = False):
         """`turns` turns in C from y0 at speed V, the step size chosen afresh (as scipy does
@@ -166,7 +168,7 @@ class TimeDomain:
 
     def _solve(self, V, y0, rhs, dense=False):
         self.par[self.V_slot] = V
-        sol = solve_ivp(rhs, (0.0, TWO_PI), y0, method="DOP853", rtol=RTOL, atol=ATOL, dense_output=dense)
+        sol = solve_ivp(rhs, (0.0, TWO_PI), y0, method="DOP853", rtol=self.rtol, atol=self.atol, dense_output=dense)
         if sol.status != 0 or not np.all(np.isfinite(sol.y[:, -1])):
             raise RuntimeError(f"integration failed at V = {V}: {sol.message}")
         return sol
