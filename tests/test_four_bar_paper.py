@@ -50,7 +50,8 @@ MESH_SPACING = 2 * 2 * np.pi / (PERIODIC_DEFAULTS["NTST"] * PERIODIC_DEFAULTS["N
 # every run-up amplitude within 1.6e-8 relative of rtol 1e-11's, measured; 20001 samples
 # of the dense output).
 COLLOCATION_TOL = 3e-5
-# DOP853's relative tolerance of the run-ups (atol a tenth of it: states are O(0.01 - 0.5))
+# DOP853's relative tolerance of the run-ups (atol a hundredth of it: with a tenth, the
+# amplitudes of the smallest orbits, O(0.002), move by up to 1.3e-7 relative)
 RUN_UP_RTOL = 1e-10
 
 
@@ -73,8 +74,8 @@ def _run_up(values, auto_install, cache):
     # (measured on R1 = 0.08 at every grid speed: 4e-11 relative), some 30 times faster;
     # at rtol 1e-10 (RUN_UP_RTOL) and in substeps of 0.025: the same orbits as at rtol 1e-11
     # in substeps of 0.01 (amplitudes within 1.6e-8 relative on all five run-ups), for
-    # some 30 % less integration
-    td = TimeDomain("four_bar", values, auto_install, cache, integrator="c", rtol=RUN_UP_RTOL, atol=RUN_UP_RTOL / 10)
+    # some 30 % less CPU (the five run-ups 24 s against 33 s, load 2-3)
+    td = TimeDomain("four_bar", values, auto_install, cache, integrator="c", rtol=RUN_UP_RTOL, atol=RUN_UP_RTOL / 100)
     return td, dict(zip(GRID, td.sweep_up(GRID, substep=0.025)))
 
 
