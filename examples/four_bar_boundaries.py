@@ -7,10 +7,11 @@ and V = 0.35 .. 0.70.
 The same call as the slider-crank's map (examples/boundary_map.py), for the model
 `four_bar`: two seed curves, AUTO's loci of their folds and flips, curves added where the
 loci's arrangement changes, zones followed along the loci.  The window of speeds keeps
-the example quick (seconds); the whole figure, V = 0.2 .. 1.35 with four seed curves, is
+the example quick; the whole figure, V = 0.2 .. 1.35 with four seed curves, is
 ``flexmech boundaries four_bar --set R3=0.7 --set R4=0.9 --set M=2 --set mu1=0.01
---R1 0.01:0.12 --V-min 0.2 --V-max 1.35`` (80 s of CPU time against the window's 6).  The
-files go to OUT/map/, the figure to OUT/fig9.png.  OUT defaults to a new temporary directory.
+--R1 0.01:0.12 --V-min 0.2 --V-max 1.35`` (110 AUTO runs against the window's 30).  The
+files go to OUT/map/, the figure to OUT/fig9.png.  OUT defaults to a new temporary
+directory.
 """
 import argparse
 import tempfile

@@ -6,9 +6,8 @@ Beale & Lee (1996), section 4.2.  Fig. 8, the crank length: R1 = 0.04 and 0.08 w
 follower R3 = 0.7, ground R4 = 0.9, follower mass M = 2 coupler masses, mu1 = 0.01.
 Fig. 10, the follower length: R3 = 0.5, 0.7 and 0.964286 with R1 = 0.06, R4 = 0.90714,
 M = 0.8143.  The model `four_bar` turns its crank counter-clockwise and assembles open
-(the follower pin above the ground line).  The curves run to V = 1.1, not the paper's
-1.35, which keeps the example quick: from 1.1 to 1.35 they have no event.  The figures
-go to OUT/fig8.png and OUT/fig10.png.  OUT defaults to a new temporary directory.
+(the follower pin above the ground line).  The figures go to OUT/fig8.png and
+OUT/fig10.png.  OUT defaults to a new temporary directory.
 """
 import argparse
 import tempfile
@@ -36,9 +35,9 @@ def figure(curves, vary: str, title: str, path: Path) -> None:
 
 
 def main(out: Path) -> None:
-    fig8 = [fm.curve("four_bar", R1=R1, **FIG8, V_min=0.1, V_max=1.1) for R1 in (0.04, 0.08)]
+    fig8 = [fm.curve("four_bar", R1=R1, **FIG8, V_min=0.1, V_max=1.35) for R1 in (0.04, 0.08)]
     figure(fig8, "R1", "Four-bar, R3 = 0.7, R4 = 0.9, M = 2, mu1 = 0.01 (paper Fig. 8)", out / "fig8.png")
-    fig10 = [fm.curve("four_bar", R3=R3, **FIG10, V_min=0.1, V_max=1.1) for R3 in (0.5, 0.7, 0.964286)]
+    fig10 = [fm.curve("four_bar", R3=R3, **FIG10, V_min=0.1, V_max=1.35) for R3 in (0.5, 0.7, 0.964286)]
     figure(fig10, "R3", "Four-bar, R1 = 0.06, R4 = 0.90714, M = 0.8143 (paper Fig. 10)", out / "fig10.png")
 
 
