@@ -9,13 +9,14 @@ crank-rocker or cannot assemble) is drawn again.  Values are rounded to 4 decima
 that a case can be re-run by hand from its test id.  And the issue's own reproducer,
 slider-crank M = 5, mu1 = 0.05, R1 = 0.1, F = 0, with the default amp_max = 0.5.
 
-By default (`make test`) the file checks the first SMALL["slider_crank"] = 8 slider-cranks
-(sc00-sc07) and the first SMALL["four_bar"] = 2 four-bars (fb00, fb01) of that draw, the
-same ids and values as in the full family, and the reproducer: 11 curves.  They cover a
-light slider (sc02, sc03: M < 1), low damping (sc07: mu1 = 0.032; the four-bars' mu1 <=
-0.05), F of both signs (sc00-sc05 F > 0, sc06-sc07 F < 0) and the heaviest curves of the
-family (sc00, sc07: 11 and 12 events).  FLEXMECH_EVENTS_FAMILY=full checks all 26 (a
-verification run: 265 CPU-s of jobs, where the default's 11 took 121 of them).
+By default (`make test`) the file checks five cases of that draw, chosen for the corners
+they cover, with the same ids and values as in the full family, and the reproducer: 6
+curves.  DEFAULT names them: sc00 (M = 6.78, F > 0: 11 events, the longest fine run, a
+fold and a flip 2e-7 apart in V), sc02 (a light slider, M = 0.54, with F < 0), sc03 (a
+light slider, M = 0.51, at R1 = 0.295 near the top of the range), sc07 (low damping,
+mu1 = 0.032, F < 0: the most events, 12) and fb00 (a four-bar, mu1 = 0.036).
+FLEXMECH_EVENTS_FAMILY=full checks all 26 (a verification run: 265 CPU-s of jobs, where
+the first 8 slider-cranks, 2 four-bars and the reproducer took 121 of them).
 
 The family's curves stop at AMP_MAX = 0.3 instead of 0.5: the fine runs dominate the cost,
 and below 0.3 they take 40 % less time (measured when they were DSMAX/10 runs); the
@@ -124,19 +125,19 @@ def draw_family(seed: int = SEED, n_slider_crank: int = 20, n_four_bar: int = 5)
 
 
 REPRODUCER = Case("issue9", "slider_crank", {"M": 5.0, "mu1": 0.05, "R1": 0.1, "F": 0.0}, 0.1, 1.35, DEFAULT_AMP_MAX)
-# The default family: the first cases of each model of the full draw (ids and values kept).
-SMALL = {"slider_crank": 8, "four_bar": 2}
+# The default family: cases of the full draw (ids and values kept), for their corners.
+DEFAULT = ("sc00", "sc02", "sc03", "sc07", "fb00")
 FAMILY_ENV = "FLEXMECH_EVENTS_FAMILY"
 
 
 def family_cases(size: str) -> list[Case]:
-    """The cases checked: `size` "full" (all of `draw_family`) or "" (the first SMALL of
-    each model); the reproducer in both."""
+    """The cases checked: `size` "full" (all of `draw_family`) or "" (those DEFAULT names);
+    the reproducer in both."""
     if size not in ("", "full"):
         raise ValueError(f"{FAMILY_ENV} must be 'full' or unset, not {size!r}")
     drawn = draw_family()
     if size == "":
-        drawn = [c for c in drawn if int(c.name[2:]) < SMALL[c.model]]
+        drawn = [c for c in drawn if c.name in DEFAULT]
     return drawn + [REPRODUCER]
 
 
