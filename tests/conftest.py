@@ -48,30 +48,32 @@ CHEAP_FIXTURES = {"auto_install", "auto_install_for_demos", "exe_cache", "exampl
                   "tmpdir_factory", "worker_id", "testrun_uid", "monkeypatch", "cache", "pytestconfig",
                   "record_testsuite_property"}
 # Seconds of the longest test files on one pytest-xdist worker of two (make test on a
-# clean clone, the machine otherwise idle, --durations=0 summed by file; 2026-12-21 19:20,
-# 1048 tests in 21 min 45 s): under xdist they are handed out longest first, everything
-# else after them in collection order, so that the two workers finish together.  The
-# examples come before the docs build, which takes their runs.
+# clean clone, --durations=0 summed by file; 2026-12-21 21:26, 976 tests in 15 min 17 s,
+# the events family since cut to 6 curves: its figure is a guess from its 105 CPU-s
+# alone): under xdist they are handed out longest first, everything else after them in
+# collection order, so that the two workers finish together.  The examples come before
+# the docs build, which takes their runs.
 LONG_RUNNING = {
-    "tests/test_events_family.py": 510,
-    "tests/test_modes_study_slider_crank.py": 320,
-    "tests/test_examples.py": 312,
-    "tests/test_simulate_slider_crank.py": 230,
-    "tests/test_four_bar_2flex_stiff.py": 179,
-    "tests/test_four_bar_paper.py": 130,
-    "tests/test_cascade_slider_crank.py": 92,
-    "tests/test_boundary_map_slider_crank.py": 85,
-    "tests/test_follower_study_four_bar.py": 79,
-    "tests/test_derivation_independent.py": 63,
-    "tests/test_user_model.py": 62,
-    "tests/test_boundaries_over_parameter.py": 38,
-    "tests/test_docs_claims.py": 37,
-    "tests/test_boundaries_slider_crank.py": 37,
-    "tests/test_safe_speeds.py": 26,
-    "tests/test_hidden_zones.py": 25,
-    "tests/test_cascade_rig.py": 22,
-    "tests/test_docs.py": 22,
-    "tests/test_rig_curve.py": 19,
+    "tests/test_modes_study_slider_crank.py": 336,
+    "tests/test_examples.py": 228,
+    "tests/test_events_family.py": 150,
+    "tests/test_simulate_slider_crank.py": 86,
+    "tests/test_cascade_slider_crank.py": 85,
+    "tests/test_four_bar_paper.py": 78,
+    "tests/test_boundary_map_slider_crank.py": 76,
+    "tests/test_four_bar_2flex_stiff.py": 65,
+    "tests/test_user_model.py": 44,
+    "tests/test_derivation_independent.py": 42,
+    "tests/codegen/test_auto_c.py": 37,
+    "tests/test_follower_study_four_bar.py": 37,
+    "tests/test_safe_speeds.py": 33,
+    "tests/test_curve_shortcuts.py": 30,
+    "tests/test_cascade_rig.py": 29,
+    "tests/test_user_model_errors.py": 26,
+    "tests/test_docs_claims.py": 25,
+    "tests/test_mechanisms_parts.py": 23,
+    "tests/test_boundaries_over_parameter.py": 23,
+    "tests/test_docs.py": 23,
 }
 
 
