@@ -223,8 +223,10 @@ def draw_boundaries(ax, boundaries, bands, label_at: float | None = None) -> Non
         # from 0 for a parameter from near 0 (Fig. 5's R1, M from 1 to 10), else from the
         # lowest value drawn
         near_zero = 0 <= min(bottom) <= 0.15 * max(top)
-        low = 0.0 if near_zero else min(bottom) - 0.03 * (max(top) - min(bottom))
-        ax.set_ylim(low, max(top) + 0.03 * (max(top) - low))
+        # a map of one value of its parameter (one seed, no locus): a band around it
+        span = max(top) - min(bottom) or 0.1 * abs(max(top)) or 0.1
+        low = 0.0 if near_zero else min(bottom) - 0.03 * span
+        ax.set_ylim(low, max(top) + 0.03 * max(max(top) - low, span))
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, loc="upper right")
 
