@@ -138,14 +138,16 @@ def _turns_near(run: ResonanceCurve, i: int) -> bool:
     return any(0 < k < len(run.V) - 1 and dv[k - 1] * dv[k] < 0 for k in (i - 1, i, i + 1))
 
 
-def account_run(run: ResonanceCurve, near_misses: bool = True, hidden: bool = True) -> RunAccount:
+def account_run(run: ResonanceCurve, near_misses: bool = True, hidden: bool = True, rates=()) -> RunAccount:
     """Sort out one AUTO run: its labels (the candidate `run.events` of `resonance_curve`)
     against the crossings its multiplier counts show.  `near_misses` adds the orbits
     whose multiplier comes close to the circle and turns away (`_near_misses`): for a
     sweep, not for the short re-runs of its changes, whose steps are far smaller.
     `hidden` adds the steps inside which the trend of the multipliers says a crossing can
     hide (`hidden.hidden_crossings`: a complex pair through the real axis, a multiplier
-    dipping through the circle), for sweeps and re-runs alike."""
+    dipping through the circle), for sweeps and re-runs alike; `rates` are the modes'
+    r_k times the orbit's crank turns (`RunContext.modal_rates`), by which it leaves out
+    the pairs of modes a step samples too coarsely."""
     counts = run.counts
     open_crossings = []           # [k, kind, direction]: between points k and k + 1
     for k in range(len(run.V) - 1):
@@ -186,7 +188,7 @@ def account_run(run: ResonanceCurve, near_misses: bool = True, hidden: bool = Tr
     if near_misses:
         pending += _near_misses(run, counts, events, pending)
     if hidden:
-        pending += _hidden(run, counts, pending)
+        pending += _hidden(run, counts, pending, rates)
     return RunAccount(events, rejected, sorted(pending, key=lambda c: c.lo), reversal)
 
 
@@ -220,14 +222,14 @@ def _near_misses(run: ResonanceCurve, counts, events, pending) -> list[Change]:
     return out
 
 
-def _hidden(run: ResonanceCurve, counts, pending) -> list[Change]:
+def _hidden(run: ResonanceCurve, counts, pending, rates=()) -> list[Change]:
     """The steps of `hidden.hidden_crossings`, each pending as a ``near`` change, steps
     next to one another (or to a near miss) as one change over them all; none within
     NEAR_CLEARANCE points of a label of its kind (there the crossing multiplier is near
     by itself).  A step next to a pending count change is kept: `relocate.group_changes`
     re-runs the two together."""
     labelled = [(e.index, _event_kind(e.type)) for e in run.events]
-    steps = [h for h in hidden_crossings(run.V, run.amplitude, run.multipliers, counts)
+    steps = [h for h in hidden_crossings(run.V, run.amplitude, run.multipliers, counts, rates)
              if not any(k == h.kind and min(abs(h.lo - j), abs(h.hi - j)) <= NEAR_CLEARANCE for j, k in labelled)]
     near = [c for c in pending if c.kind == "near"]
     out: list[Change] = []

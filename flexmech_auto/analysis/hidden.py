@@ -33,7 +33,25 @@ shrinks with dt**2 and a minimum that is not below zero stops being flagged.  A 
 where a complex pair turns by more than MAX_TURN (radians) is aliased (the pair goes
 round faster than the run samples it, at low V) and is not judged: no verdict there.
 
-Pure functions of a run's arrays: no AUTO, no files.
+A model with many modes has a pair for every mode, all of them at about |z| = exp(-pi
+mu1), mode k's turning by 2 pi r_k / V per crank turn (`codegen.modal`): by 2 pi r_k
+|1/V_i - 1/V_(i+1)| over a step, a radian or more for the higher modes.  Their factors
+make q- and q+ oscillate faster than a parabola through four orbits can follow, and
+nearest-neighbour pairing (which would say "aliased") matches one mode's pair with
+another's on the same circle.  Given the modes' `rates` (r_k times the orbit's crank
+turns), the pair of a mode that turns by more than FOLLOW_TURN in a step of the window is
+looked for: the pair whose angle lies within MATCH_TOL of ``2 pi r / V + delta`` on every
+orbit of the window (one offset delta for the window, folded into the upper half plane).
+A pair that turns so is free, not excited: a parametric excitation strong enough for a
+zone bends the angle of its pair away from the free one by more than MATCH_TOL within
+0.6 rad of the axis (a damped Mathieu oscillator at |z| = 0.766 and the first excitation
+with a zone: 0.07 rad there, 0.14 at 0.45 rad, 0.33 at the zone's edge), and over a window
+that spans 3 FOLLOW_TURN the pair comes that near the axis wherever it can cross it inside
+the window.  Free pairs are left out of q-, q+ and ||z| - 1| on the window, and the other
+modes' trend is judged without them.  A fast mode whose pair is not free (excited, or
+split on the real axis) stays in.  On the slider-crank with 3 modes (M = 2, mu1 = 0.085,
+R1 = 0.04) the free pairs of modes 2 and 3 follow 2 pi k**2 / V within 0.003 rad after
+the offset, mode 1's pair (excited) is 0.3 rad off.
 """
 
 from __future__ import annotations
@@ -52,6 +70,11 @@ DEPTH = 0.05
 # A complex pair that turns by more than this per step (radians) is not sampled finely
 # enough: no verdict on that step.
 MAX_TURN = 1.5
+# A mode that turns by more than this in a step of the window (radians) has its pair looked
+# for; a pair is free when its angle lies within MATCH_TOL (radians) of the mode's free
+# turning on every orbit of the window (one offset for the window; module docstring).
+FOLLOW_TURN = 0.5
+MATCH_TOL = 0.05
 # What `Hidden.why` says of each kind of step (settle re-sweeps a passage through +1: a
 # resonance V = r_k / n whose loop the step may have jumped).
 NEGATIVE_AXIS = "a multiplier can reach -1 within the step (the trend of |prod (1 + z)|)"
@@ -92,16 +115,14 @@ def through_zero(t: np.ndarray, q: list, i: int) -> bool:
 
 
 def _candidates(multipliers) -> np.ndarray | None:
+    """An orbit's non-trivial multipliers that can cross (None without multipliers)."""
     if multipliers is None:
         return None
     z = stability.nontrivial(multipliers)
     return z[np.abs(z) > TINY]
 
 
-def watched(multipliers) -> tuple[float, float, float | None] | None:
-    """(q-, q+, the complex pairs' ||z| - 1|) of one orbit (module docstring); None
-    without multipliers, the third None without a complex pair."""
-    z = _candidates(multipliers)
+def _watched(z: np.ndarray | None) -> tuple[float, float, float | None] | None:
     if z is None or z.size == 0:
         return None
     pairs = z[np.abs(z.imag) > stability.REAL_TOL]
@@ -109,40 +130,102 @@ def watched(multipliers) -> tuple[float, float, float | None] | None:
             float(np.min(np.abs(np.abs(pairs) - 1.0))) if pairs.size else None)
 
 
-def _turn(a, b) -> float:
-    """The largest angle by which a complex pair of orbit a turns to its nearest one of
-    orbit b (0 without pairs)."""
-    za, zb = _candidates(a), _candidates(b)
+def watched(multipliers) -> tuple[float, float, float | None] | None:
+    """(q-, q+, the complex pairs' ||z| - 1|) of one orbit (module docstring); None
+    without multipliers, the third None without a complex pair."""
+    return _watched(_candidates(multipliers))
+
+
+def _upper(z: np.ndarray) -> np.ndarray:
+    return z[z.imag > stability.REAL_TOL]
+
+
+def _turn(za: np.ndarray | None, zb: np.ndarray | None) -> float:
+    """The largest angle by which a complex pair of candidates za turns to its nearest
+    one of zb (0 without pairs)."""
     if za is None or zb is None:
         return 0.0
-    ua, ub = za[za.imag > stability.REAL_TOL], zb[zb.imag > stability.REAL_TOL]
+    ua, ub = _upper(za), _upper(zb)
     if ua.size == 0 or ub.size == 0:
         return 0.0
     return float(max(abs(np.angle(ub[int(np.argmin(np.abs(ub - z)))] / z)) for z in ua))
 
 
-def hidden_crossings(V, amplitude, multipliers, counts) -> list[Hidden]:
+def _fold(theta: np.ndarray) -> np.ndarray:
+    """The angle in [0, pi] of the upper member of the pair exp(+-i theta)."""
+    return np.arccos(np.cos(theta))
+
+
+def _follow(V: np.ndarray, pairs: list, rate: float) -> list[int] | None:
+    """The index, on each orbit of a window (speeds `V`, upper-half-plane multipliers
+    `pairs`), of the pair that turns at the predicted `rate`: the one offset that puts a
+    pair within MATCH_TOL of ``2 pi rate / V + offset`` on every orbit, tried from every
+    pair of every orbit, the best kept (module docstring); None where none does."""
+    if any(p.size == 0 for p in pairs):
+        return None
+    phase = 2 * np.pi * rate / V
+    angles = [np.angle(p) for p in pairs]
+    best, best_err = None, MATCH_TOL
+    for j, a in enumerate(angles):
+        for delta in np.r_[a, -a] - phase[j]:     # the upper member at +theta or -theta
+            d = [np.abs(x - w) for x, w in zip(angles, _fold(phase + delta))]
+            picks = [int(np.argmin(x)) for x in d]
+            err = max(float(x[k]) for x, k in zip(d, picks))
+            if err < best_err:
+                best, best_err = picks, err
+    return best
+
+
+def _drop_pair(z: np.ndarray, upper: complex) -> np.ndarray:
+    """Candidates `z` less the pair (upper, conj(upper))."""
+    keep = np.ones(z.size, bool)
+    for target in (upper, np.conj(upper)):
+        keep[int(np.argmin(np.where(keep, np.abs(z - target), np.inf)))] = False
+    return z[keep]
+
+
+def _without_free(V: np.ndarray, zs: list, rates) -> list | None:
+    """The candidates of a window's orbits less the free pairs of the modes that turn by
+    more than FOLLOW_TURN in one of its steps (module docstring); None where it has none."""
+    step = float(np.max(np.abs(np.diff(1.0 / V))))
+    fast = sorted((r for r in rates if 2 * np.pi * r * step > FOLLOW_TURN), reverse=True)
+    if not fast or any(z is None for z in zs):
+        return None
+    dropped = False
+    for rate in fast:
+        pairs = [_upper(z) for z in zs]
+        picks = _follow(V, pairs, rate)
+        if picks is not None:
+            zs = [_drop_pair(z, p[k]) for z, p, k in zip(zs, pairs, picks)]
+            dropped = True
+    return zs if dropped else None
+
+
+def hidden_crossings(V, amplitude, multipliers, counts, rates=()) -> list[Hidden]:
     """Every step of a run (arrays in run order; `counts` from `stability.count`, None
     where AUTO wrote no multipliers) with the same counts at both ends inside which a
-    crossing of the unit circle can hide (module docstring).  A step that can hide a +1
-    crossing says so first (settle re-sweeps those), then -1, then a torus."""
+    crossing of the unit circle can hide (module docstring).  `rates`: each mode's r_k
+    times the orbit's crank turns (`codegen.modal`), to leave out the pairs of the modes
+    a step samples too coarsely.  A step that can hide a +1 crossing says so first
+    (settle re-sweeps those), then -1, then a torus."""
     V, amplitude = np.asarray(V, float), np.asarray(amplitude, float)
     n = len(V)
     if n < 2:
         return []
     t = np.r_[0.0, np.cumsum(np.hypot(np.diff(V), np.diff(amplitude)))]
-    w = [watched(m) for m in multipliers]
-    series = {kind: [None if x is None else x[k] for x in w] for k, kind in ((1, "LP"), (0, "PD"), (2, "TR"))}
+    z_all = [_candidates(m) for m in multipliers]
     why = {"LP": POSITIVE_AXIS, "PD": NEGATIVE_AXIS, "TR": DIP}
     out = []
     for i in range(n - 1):
         if counts[i] is None or counts[i] != counts[i + 1]:
             continue                              # a count change is pending on its own
-        window = range(max(i - 1, 0), min(i + 2, n - 1))
-        if max(_turn(multipliers[k], multipliers[k + 1]) for k in window) > MAX_TURN:
+        lo, hi = max(i - 1, 0), min(i + 3, n)     # the orbits `through_zero` looks at
+        zs = (_without_free(V[lo:hi], z_all[lo:hi], rates) if rates else None) or z_all[lo:hi]
+        if max(_turn(zs[k], zs[k + 1]) for k in range(min(i - lo + 2, len(zs) - 1))) > MAX_TURN:
             continue                              # aliased: no verdict
-        for kind, q in series.items():
-            if through_zero(t, q, i):
+        w = [_watched(z) for z in zs]
+        for k, kind in ((1, "LP"), (0, "PD"), (2, "TR")):
+            if through_zero(t[lo:hi], [None if x is None else x[k] for x in w], i - lo):
                 out.append(Hidden(i, kind, why[kind]))
                 break
     return out

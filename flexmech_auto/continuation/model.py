@@ -2,7 +2,7 @@
 
 `prepare_model(name)` derives the mechanism's equations and renders its C file once;
 the result (`Model`) is kept in-process and on disk: the derivation's card (layout,
-parameter table, C file and its hash) by the catalog recipe and the generator's sources,
+parameter table, C file and its hash, the elastic modes' frequencies) by the catalog recipe and the generator's sources,
 the executable by content (`runner.build_executable`).  The executable is built, and
 AUTO found, on the first use of `Model.executable`: a call checks its arguments against
 the model's parameter table first, so that a bad argument is the first thing reported,
@@ -21,6 +21,7 @@ from pathlib import Path
 from ..atomic import write_atomic, write_text_atomic
 from ..catalog import CatalogEntry, catalog_entry
 from ..codegen.layout import ModelLayout
+from ..codegen.modal import ModalFrequencies
 from ..codegen.support import CSRC, csrc_sources
 from ..parameters import ParameterTable
 from ..runner import AutoInstall, build_executable
@@ -38,6 +39,7 @@ class Model:
     source: Path
     content_hash: str
     description: str = ""
+    modal: ModalFrequencies | None = None
     # where the executable is built, and with which AUTO (None: found on first use)
     exe_dir: Path | None = field(default=None, repr=False, compare=False)
     install: AutoInstall | None = field(default=None, repr=False, compare=False)
@@ -56,6 +58,12 @@ class Model:
                                            include_dirs=[CSRC])
                     object.__setattr__(self, "_built", exe)
         return self._built
+
+    def modal_rates(self, params) -> tuple[float, ...]:
+        """``r_k`` of every elastic mode at the parameter values `params`, ascending:
+        mode k turns its multipliers by ``2 pi r_k / V`` per crank turn and resonates at
+        ``V = r_k / n`` (`codegen.modal`); empty where unknown."""
+        return self.modal.rates(params) if self.modal is not None else ()
 
     @property
     def conventions(self) -> str:
@@ -92,6 +100,7 @@ class _Card:
     source: Path
     content_hash: str
     description: str = ""
+    modal: ModalFrequencies | None = None
 
 
 _MODEL_CACHE: dict[tuple, Model] = {}
@@ -122,6 +131,7 @@ def _generator_fingerprint() -> str:
 def _derive(entry: CatalogEntry, name: str, cache: Path) -> _Card:
     """Build the mechanism, derive its equations and render its C file (SymPy: the cold path)."""
     from ..codegen.auto_c import layout_of, render_c  # SymPy, imported only here
+    from ..codegen.modal import modal_frequencies
     from ..eom import derive_eom
 
     mechanism = entry.build(**entry.kwargs)
@@ -136,7 +146,8 @@ def _derive(entry: CatalogEntry, name: str, cache: Path) -> _Card:
     src = src_dir / f"{name}.c"
     if not src.is_file() or src.read_text() != text:
         write_text_atomic(src, text)
-    return _Card(layout_of(eom), mechanism.parameter_table(), src, digest, mechanism.description)
+    return _Card(layout_of(eom), mechanism.parameter_table(), src, digest, mechanism.description,
+                 modal_frequencies(eom))
 
 
 def _read_card(path: Path) -> _Card | None:
@@ -175,7 +186,7 @@ def prepare_model(name: str, install: AutoInstall | None = None, cache_dir: Path
         card_path.parent.mkdir(parents=True, exist_ok=True)
         write_atomic(card_path, lambda tmp: tmp.write_bytes(pickle.dumps(card)))
     model = Model(name, entry, card.parameters, card.layout, card.source, card.content_hash, card.description,
-                  exe_dir=cache / "exe", install=install)
+                  modal=card.modal, exe_dir=cache / "exe", install=install)
     _MODEL_CACHE[key] = model
     return model
 

@@ -217,7 +217,7 @@ def relocate(ctx: RunContext, run: ResonanceCurve, group: list[Change], run_name
     if window is None:
         return unresolved(f"re-run {tag} did not reach the bracket within {nmx} steps")
     j0, j1 = window
-    account = account_run(sub, near_misses=False)
+    account = account_run(sub, near_misses=False, rates=ctx.modal_rates)
     found = Found([e for e in account.events if j0 <= e.index <= j1],
                   [r for r in account.rejected if j0 <= _index_of(sub, r) <= j1], [])
     inner = group_changes([x for x in account.pending if j0 <= x.lo and x.hi <= j1])

@@ -71,8 +71,9 @@ class Ledger:
 @dataclass(frozen=True)
 class RunContext:
     """What every AUTO run of one call shares: the model and its (validated) parameter
-    values, the directory of AUTO's files, the progress sink, the ledger, and how many
-    re-runs may go in parallel (None: one per core)."""
+    values, the directory of AUTO's files, the progress sink, the ledger, how many
+    re-runs may go in parallel (None: one per core), and the orbits' period in crank
+    turns (a doubled branch's)."""
 
     model: Model
     params: dict
@@ -80,6 +81,13 @@ class RunContext:
     say: Say = quiet
     ledger: Ledger = field(default_factory=Ledger)
     workers: int | None = None
+    turns: int = 1
+
+    @property
+    def modal_rates(self) -> tuple[float, ...]:
+        """Each elastic mode's r_k times the orbits' period in crank turns: its pair of
+        multipliers turns by ``2 pi rate / V`` per orbit (`Model.modal_rates`)."""
+        return tuple(self.turns * r for r in self.model.modal_rates(self.params))
 
     def tell(self, message: str) -> None:
         """A progress line about this model: ``[name] message``."""

@@ -66,7 +66,7 @@ def settle(ctx: RunContext, run: ResonanceCurve, result: RunResult, constants: A
     run's first label): a solutions file whose label UZ1 it is, or a `relocate.Restart`
     (a doubled branch's switch point).  Without `refine`, every
     pending change is reported unresolved, unrun."""
-    account = account_run(run, near_misses=refine, hidden=refine)
+    account = account_run(run, near_misses=refine, hidden=refine, rates=ctx.modal_rates)
     if not refine:
         # every count change and every on-target label without one stays unresolved; a
         # multiplier that only comes near the circle claimed nothing
@@ -81,7 +81,7 @@ def settle_run(ctx: RunContext, run: ResonanceCurve, result: RunResult, constant
     in parallel, ``ctx.workers`` at a time (default RERUN_WORKERS).  Each re-run's name
     says which group and round it is (``sweep.r3`` the third group, ``sweep.r3.1`` a
     deeper round of its first inner group), whatever order they finish in."""
-    account = account or account_run(run)
+    account = account or account_run(run, rates=ctx.modal_rates)
     events, rejected, unresolved = list(account.events), list(account.rejected), []
     labels = saved_labels(result.s)
     base = result.name.split(".r")[0]
@@ -119,7 +119,7 @@ def _settle_sweep(ctx: RunContext, run: ResonanceCurve, account: RunAccount, res
         if jumped is not None:
             k, bridge, bridge_name, r3, run3 = jumped
             cut = settle_run(ctx, slice_run(run, 0, k + 1), result, constants, seed=seed)
-            rest, names = _settle_sweep(ctx, run3, account_run(run3), r3, constants, None, attempt + 1)
+            rest, names = _settle_sweep(ctx, run3, account_run(run3, rates=ctx.modal_rates), r3, constants, None, attempt + 1)
             return chain_runs([cut, bridge, rest]), [result.name, bridge_name] + names
     past = None
     if reversal is not None and attempt <= MAX_RESTARTS:
@@ -146,7 +146,7 @@ def _settle_sweep(ctx: RunContext, run: ResonanceCurve, account: RunAccount, res
     cut = cut.with_events(cut.events, cut.rejected + [RejectedLabel.of(
         label, f"a reversal of the continuation, not a fold: no multiplier near +1 ({label.critical_multiplier:.5g}), "
                f"and re-run {bridge_name} with smaller steps goes on past it; the sweep's points after it are dropped")])
-    rest, names = _settle_sweep(ctx, run3, account_run(run3), r3, constants, None, attempt + 1)
+    rest, names = _settle_sweep(ctx, run3, account_run(run3, rates=ctx.modal_rates), r3, constants, None, attempt + 1)
     return chain_runs([cut, bridge, rest]), [result.name, bridge_name] + names
 
 
@@ -236,7 +236,7 @@ def restart_past(ctx: RunContext, run: ResonanceCurve, reversal: int, result: Ru
         return None
     rb, bridge, _ = made
     heading = np.sign(run.V[reversal] - run.V[reversal - 1])
-    account = account_run(bridge)
+    account = account_run(bridge, rates=ctx.modal_rates)
     if len(bridge.V) < 2 or not np.max(heading * (bridge.V - run.V[reversal])) > FOLD_V_TOL * abs(run.V[reversal]) \
             or account.reversal is not None:
         near = abs(run.V[reversal] - run.V[reversal - 1]) + FOLD_V_TOL * abs(run.V[reversal])

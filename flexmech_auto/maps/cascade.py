@@ -295,7 +295,7 @@ def doubled_branch(model: Model, params: dict, parent: Branch, flip: Event, numb
         NTST=_ntst(period), NMX=min(BRANCH_NMX, int(BRANCH_STEPS_PER_CROSSING * (V_max - V_min) / dsmax) + 1),
         DSMAX=dsmax, DS=dsmax / FIRST_STEP_FRACTION, NWTN=NEWTON_FULL)
     # each branch has its own budget of re-runs, run `workers` at a time (one per core)
-    ctx = RunContext(model, params, raw, say, Ledger(), workers=workers)
+    ctx = RunContext(model, params, raw, say, Ledger(), workers=workers, turns=period)
     switch = Restart(Path(parent.curve.raw[f"s.{flip.source}"]), flip.label, {"ISW": -1})
     dropped: dict = {}
 

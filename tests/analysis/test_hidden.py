@@ -125,3 +125,47 @@ def test_a_hidden_step_next_to_a_label_of_its_kind_is_left_to_the_label():
     assert any(h.lo == 2 and h.kind == "PD" for h in _hidden(run))
     acc = account_run(run)
     assert not any(c.kind == "near" for c in acc.pending)
+
+
+def _free(rho, rate, V, offset=0.3):
+    """The unexcited pair of a mode with free rate `rate` at the speeds V: rho exp(+-i
+    (2 pi rate / V + offset))."""
+    return [rho * np.exp(1j * (2 * np.pi * rate / v + offset)) for v in V]
+
+
+def _with(run_mults, extra):
+    """Each orbit's multipliers with one more pair."""
+    return [np.r_[m, z, np.conj(z)] for m, z in zip(run_mults, extra)]
+
+
+def test_slider_crank_higher_modes_turning_freely_are_left_out_and_the_first_modes_zone_still_found():
+    # A rod's modes 2 and 3 (r = 4 and 9, |z| = exp(-pi mu1) = 0.766) turn by 2 pi r dV /
+    # V**2 = 0.55-0.70 and 1.2-1.6 rad a step over V = 0.6-0.65 (FOLLOW_TURN 0.5): their
+    # factors of |prod (1 +- z)| make the parabola test flag steps where nothing crosses.
+    # Given the modes' rates they are recognized as free and left out; mode 1's zone (rho
+    # = 0.887, eps = 0.2) is found, and nothing else.
+    zone = _collision(0.887, 0.2, (-1.25, -0.75, -0.25, 0.25, 0.75, 1.25))
+    V = 0.6 + 0.01 * np.arange(len(zone))
+    rates = (1.0, 4.0, 9.0)
+
+    def higher(mults):
+        return _run(_with(_with(mults, _free(0.766, 4.0, V, 0.3)), _free(0.766, 9.0, V, 1.3)))
+
+    free_only = higher([_mults() for _ in zone])
+    assert [(h.lo, h.kind) for h in _hidden(free_only)] == [(0, "LP"), (2, "PD")]     # without the rates
+    assert hidden_crossings(free_only.V, free_only.amplitude, free_only.multipliers, free_only.counts,
+                            rates=rates) == []
+    both = higher(zone)
+    assert [(h.lo, h.kind) for h in hidden_crossings(both.V, both.amplitude, both.multipliers, both.counts,
+                                                    rates=rates)] == [(2, "PD")]
+    # the account takes the rates too
+    assert [(c.lo, c.near_kind) for c in account_run(both, rates=rates).pending] == [(2, "PD")]
+
+
+def test_a_fast_modes_pair_that_does_not_turn_freely_stays_in():
+    # a pair colliding on the negative axis (its angle near pi, not turning at 2 pi 4 / V),
+    # given as a fast mode's (r = 4: 0.55-0.70 rad a step): excited, not free, so it stays
+    # in and its zone is found as without the rates (were it left out, nothing would be)
+    zone = _run(_collision(0.887, 0.2, (-1.25, -0.75, -0.25, 0.25, 0.75, 1.25)))
+    assert [(h.lo, h.kind) for h in hidden_crossings(zone.V, zone.amplitude, zone.multipliers, zone.counts,
+                                                    rates=(0.2, 4.0))] == [(2, "PD")]
