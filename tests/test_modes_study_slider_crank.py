@@ -5,12 +5,12 @@ bookkeeping (resonance labels of `studies.mode_resonances`, event matching of
 `studies.compare`) on synthetic input.
 
 The AUTO part runs the study once (no boundary maps, exact kinematics with 1 mode only):
-109 AUTO runs, 108-141 s on 2 cores at load 4.5-5.5, most of it the 3-mode curves (67 runs).
-With 1, 3 and 4 modes it was 176 runs and 617 s at load 6 (the 4-mode curves 99 runs, most
-of them re-runs of steps `analysis.hidden` flags: the damped higher modes' pairs, all at
-|mu| = exp(-pi mu1) = 0.766, mode 4's turning 1.4 rad per sweep step at V = 0.85); 3
-against 4 modes then agreed within 3.35e-7 (R1 = 0.04) and 1.354e-6 (R1 = 0.2) over the
-events all shared.
+74 AUTO runs, 95 s alone on 2 cores (2026-12-21, after `analysis.hidden` learnt the modes'
+free turning; it was 109 runs, 108-141 s, the 3-mode curves 67 of them: the damped higher
+modes' pairs, all at |mu| = exp(-pi mu1) = 0.766, flagged steps where nothing crosses).
+Now the 3-mode curves take 8 (R1 = 0.04) and 30 (R1 = 0.2) runs, the 2-mode ones 4 and 22.
+With 1, 3 and 4 modes it was 176 runs and 617 s at load 6; 3 against 4 modes then agreed
+within 3.35e-7 (R1 = 0.04) and 1.354e-6 (R1 = 0.2) over the events all shared.
 """
 import csv
 import io

@@ -48,7 +48,13 @@ zone bends the angle of its pair away from the free one by more than MATCH_TOL w
 with a zone: 0.07 rad there, 0.14 at 0.45 rad, 0.33 at the zone's edge), and over a window
 that spans 3 FOLLOW_TURN the pair comes that near the axis wherever it can cross it inside
 the window.  Free pairs are left out of q-, q+ and ||z| - 1| on the window, and the other
-modes' trend is judged without them.  A fast mode whose pair is not free (excited, or
+modes' trend is judged without them.  A free pair cannot reach -1 or leave the circle
+without being excited, but the orbits on either side of a resonance V = r_k / n whose
+loop the step jumped are free (four_bar_2flex S3 = 3 at V = r / 4): where its angle 2 pi
+r / V + delta passes 0 inside the step, turning by at most MAX_TURN, it is judged by the
+parabola rule on its own factor, exactly, ``(1 - rho)**2 < DEPTH rho turn**2`` (a lightly
+damped pair, rho = 0.969: every such step from 0.14 rad; the rod's higher modes at rho =
+0.766: from 1.2 rad).  A fast mode whose pair is not free (excited, or
 split on the real axis) stays in.  On the slider-crank with 3 modes (M = 2, mu1 = 0.085,
 R1 = 0.04) the free pairs of modes 2 and 3 follow 2 pi k**2 / V within 0.003 rad after
 the offset, mode 1's pair (excited) is 0.3 rad off.
@@ -156,11 +162,12 @@ def _fold(theta: np.ndarray) -> np.ndarray:
     return np.arccos(np.cos(theta))
 
 
-def _follow(V: np.ndarray, pairs: list, rate: float) -> list[int] | None:
+def _follow(V: np.ndarray, pairs: list, rate: float) -> tuple[list[int], float] | None:
     """The index, on each orbit of a window (speeds `V`, upper-half-plane multipliers
-    `pairs`), of the pair that turns at the predicted `rate`: the one offset that puts a
-    pair within MATCH_TOL of ``2 pi rate / V + offset`` on every orbit, tried from every
-    pair of every orbit, the best kept (module docstring); None where none does."""
+    `pairs`), of the pair that turns at the predicted `rate`, and its offset: the one
+    offset that puts a pair within MATCH_TOL of ``2 pi rate / V + offset`` on every orbit,
+    tried from every pair of every orbit, the best kept (module docstring); None where
+    none does."""
     if any(p.size == 0 for p in pairs):
         return None
     phase = 2 * np.pi * rate / V
@@ -172,7 +179,7 @@ def _follow(V: np.ndarray, pairs: list, rate: float) -> list[int] | None:
             picks = [int(np.argmin(x)) for x in d]
             err = max(float(x[k]) for x, k in zip(d, picks))
             if err < best_err:
-                best, best_err = picks, err
+                best, best_err = (picks, float(delta)), err
     return best
 
 
@@ -184,21 +191,42 @@ def _drop_pair(z: np.ndarray, upper: complex) -> np.ndarray:
     return z[keep]
 
 
-def _without_free(V: np.ndarray, zs: list, rates) -> list | None:
+@dataclass(frozen=True)
+class _Free:
+    """A free pair on a window: its mode's rate, its offset, its modulus on each orbit."""
+
+    rate: float
+    offset: float
+    moduli: tuple
+
+    def resonance_in(self, V: np.ndarray, j: int) -> bool:
+        """Whether the pair passes +1 (a resonance V = rate / n) between orbits j and
+        j + 1 of the window, turning by at most MAX_TURN there, with a minimum of |1 -
+        z|**2 (``(1 - rho)**2``) below DEPTH times its rise over the step (``rho turn**2``):
+        the parabola rule, on the free pair's own factor (module docstring)."""
+        theta = 2 * np.pi * self.rate / V[j:j + 2] + self.offset
+        turn = abs(float(theta[1] - theta[0]))
+        rho = float(np.mean(self.moduli[j:j + 2]))
+        return (np.floor(theta[0] / (2 * np.pi)) != np.floor(theta[1] / (2 * np.pi)) and turn <= MAX_TURN
+                and (1 - rho) ** 2 < DEPTH * rho * turn ** 2)
+
+
+def _without_free(V: np.ndarray, zs: list, rates) -> tuple[list, list[_Free]]:
     """The candidates of a window's orbits less the free pairs of the modes that turn by
-    more than FOLLOW_TURN in one of its steps (module docstring); None where it has none."""
+    more than FOLLOW_TURN in one of its steps, and those pairs (module docstring)."""
     step = float(np.max(np.abs(np.diff(1.0 / V))))
     fast = sorted((r for r in rates if 2 * np.pi * r * step > FOLLOW_TURN), reverse=True)
     if not fast or any(z is None for z in zs):
-        return None
-    dropped = False
+        return zs, []
+    free = []
     for rate in fast:
         pairs = [_upper(z) for z in zs]
-        picks = _follow(V, pairs, rate)
-        if picks is not None:
+        found = _follow(V, pairs, rate)
+        if found is not None:
+            picks, offset = found
+            free.append(_Free(rate, offset, tuple(float(abs(p[k])) for p, k in zip(pairs, picks))))
             zs = [_drop_pair(z, p[k]) for z, p, k in zip(zs, pairs, picks)]
-            dropped = True
-    return zs if dropped else None
+    return zs, free
 
 
 def hidden_crossings(V, amplitude, multipliers, counts, rates=()) -> list[Hidden]:
@@ -220,7 +248,10 @@ def hidden_crossings(V, amplitude, multipliers, counts, rates=()) -> list[Hidden
         if counts[i] is None or counts[i] != counts[i + 1]:
             continue                              # a count change is pending on its own
         lo, hi = max(i - 1, 0), min(i + 3, n)     # the orbits `through_zero` looks at
-        zs = (_without_free(V[lo:hi], z_all[lo:hi], rates) if rates else None) or z_all[lo:hi]
+        zs, free = _without_free(V[lo:hi], z_all[lo:hi], rates) if rates else (z_all[lo:hi], [])
+        if any(f.resonance_in(V[lo:hi], i - lo) for f in free):
+            out.append(Hidden(i, "LP", POSITIVE_AXIS))
+            continue
         if max(_turn(zs[k], zs[k + 1]) for k in range(min(i - lo + 2, len(zs) - 1))) > MAX_TURN:
             continue                              # aliased: no verdict
         w = [_watched(z) for z in zs]
