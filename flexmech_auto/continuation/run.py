@@ -131,6 +131,23 @@ def within_stops(run: ResonanceCurve, constants: AutoConstants) -> ResonanceCurv
     return run if len(outside) == 0 else slice_run(run, 0, int(outside[0]))
 
 
+def reached_stop(run: ResonanceCurve, constants: AutoConstants) -> bool:
+    """Whether the run (uncut) got to one of its stops: a point after its first beyond
+    UZSTOP in V or the amplitude (`within_stops` cuts there), or its last point at one,
+    to STOP_PAD.  A sweep on from such a run's end has nothing left to sweep (issue 19: an
+    S3 = 1e3 follow-on run of 436 s started past the amplitude stop)."""
+    if len(run.V) < 2:
+        return False
+    if len(within_stops(run, constants).V) < len(run.V):
+        return True
+    cont = constants.ICP[0]
+    lo, hi = min(constants.UZSTOP[cont]), max(constants.UZSTOP[cont])
+    amax = min((v for k, values in constants.UZSTOP.items() if k != cont for v in values), default=np.inf)
+    pad = STOP_PAD * max(1.0, abs(hi))
+    V, amp = float(run.V[-1]), float(run.amplitude[-1])
+    return bool(V <= lo + pad or V >= hi - pad or amp >= amax * (1 - STOP_PAD))
+
+
 @dataclass(frozen=True)
 class Way:
     """One direction of a continuation: its sign of DS, its run's name and AUTO result,

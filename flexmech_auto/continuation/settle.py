@@ -30,6 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..analysis import flicker
 from ..analysis.events import FOLD_V_TOL, RunAccount, account_run, merge_events
 from ..analysis.geometry import polyline_distance
 from ..analysis.hidden import POSITIVE_AXIS
@@ -39,7 +40,7 @@ from ..runner import AutoError, RunResult
 from .constants import SWEEP_STEPS, AutoConstants
 from .relocate import (EXTRA_STEPS, REFINE_FACTOR, REFINE_NTST, RERUN_WORKERS, STEP_MARGIN, Restart,
                        group_changes, relocate, saved_labels)
-from .run import RunContext, read_run, run_constants, within_stops
+from .run import RunContext, reached_stop, read_run, run_constants, within_stops
 
 # A sweep that reverses without a fold is restarted past the reversal at most this often.
 MAX_RESTARTS = 3
@@ -80,7 +81,8 @@ def settle_run(ctx: RunContext, run: ResonanceCurve, result: RunResult, constant
     """The run's account with its pending changes re-run (`relocate.relocate`), groups
     in parallel, ``ctx.workers`` at a time (default RERUN_WORKERS).  Each re-run's name
     says which group and round it is (``sweep.r3`` the third group, ``sweep.r3.1`` a
-    deeper round of its first inner group), whatever order they finish in."""
+    deeper round of its first inner group), whatever order they finish in.  Unresolved
+    changes that flicker at one sharp fold are one record (`analysis.flicker`)."""
     account = account or account_run(run, rates=ctx.modal_rates)
     events, rejected, unresolved = list(account.events), list(account.rejected), []
     labels = saved_labels(result.s)
@@ -105,7 +107,7 @@ def settle_run(ctx: RunContext, run: ResonanceCurve, result: RunResult, constant
         rejected += found.rejected
         unresolved += found.unresolved
     events = merge_events(sorted(events, key=lambda e: (e.index, e.between)))
-    return run.with_events(events, rejected, list(dict.fromkeys(unresolved)))
+    return run.with_events(events, rejected, flicker.merged(list(dict.fromkeys(unresolved))))
 
 
 def _settle_sweep(ctx: RunContext, run: ResonanceCurve, account: RunAccount, result: RunResult,
@@ -119,6 +121,8 @@ def _settle_sweep(ctx: RunContext, run: ResonanceCurve, account: RunAccount, res
         if jumped is not None:
             k, bridge, bridge_name, r3, run3 = jumped
             cut = settle_run(ctx, slice_run(run, 0, k + 1), result, constants, seed=seed)
+            if run3 is None:
+                return chain_runs([cut, bridge]), [result.name, bridge_name]
             rest, names = _settle_sweep(ctx, run3, account_run(run3, rates=ctx.modal_rates), r3, constants, None, attempt + 1)
             return chain_runs([cut, bridge, rest]), [result.name, bridge_name] + names
     past = None
@@ -146,6 +150,8 @@ def _settle_sweep(ctx: RunContext, run: ResonanceCurve, account: RunAccount, res
     cut = cut.with_events(cut.events, cut.rejected + [RejectedLabel.of(
         label, f"a reversal of the continuation, not a fold: no multiplier near +1 ({label.critical_multiplier:.5g}), "
                f"and re-run {bridge_name} with smaller steps goes on past it; the sweep's points after it are dropped")])
+    if run3 is None:
+        return chain_runs([cut, bridge]), [result.name, bridge_name]
     rest, names = _settle_sweep(ctx, run3, account_run(run3, rates=ctx.modal_rates), r3, constants, None, attempt + 1)
     return chain_runs([cut, bridge, rest]), [result.name, bridge_name] + names
 
@@ -154,8 +160,8 @@ def _bridge(ctx: RunContext, run: ResonanceCurve, k: int, result: RunResult, c2:
             npr: int | None = None):
     """Re-run the sweep from its last saved orbit at or before point `k - 1` up to just
     past point `k`, with DSMAX / REFINE_FACTOR on the re-runs' mesh
-    (`relocate.REFINE_NTST`): (its AUTO result, the run cut at its stops, its constants);
-    None when no re-run could be made."""
+    (`relocate.REFINE_NTST`): (its AUTO result, the run cut at its stops, its constants,
+    whether it got to a stop: `run.reached_stop`); None when no re-run could be made."""
     labels = [(p, lab) for p, lab in saved_labels(result.s) if p <= int(run.point[k - 1])]
     if not labels:
         return None
@@ -168,7 +174,8 @@ def _bridge(ctx: RunContext, run: ResonanceCurve, k: int, result: RunResult, c2:
                  NTST=max(REFINE_NTST, int(c2.settings.get("NTST", 0))))
     try:
         rb = run_constants(ctx, c, tag, restart=result.s)
-        return rb, within_stops(read_run(ctx, rb, tag), c2), c
+        whole = read_run(ctx, rb, tag)
+        return rb, within_stops(whole, c2), c, reached_stop(whole, c2)
     except (AutoError, ParseError):
         return None
 
@@ -188,8 +195,9 @@ def resweep_resonances(ctx: RunContext, run: ResonanceCurve, account: RunAccount
     jumped the resonance's loop: re-swept with smaller steps (`_bridge`), the re-sweep
     ends off the sweep's path from the step on (farther than LEFT_PATH_TOL).  Returns (k, the bridge
     from its orbit nearest point k on, settled, its run name, the sweep on from its end:
-    AUTO result and run) -- the sweep's points after k are dropped -- or None where no
-    step jumped (at most MAX_RESWEEPS steps re-swept)."""
+    AUTO result and run, None and None where the re-sweep got to a stop) -- the sweep's
+    points after k are dropped -- or None where no step jumped (at most MAX_RESWEEPS
+    steps re-swept)."""
     steps = [c for c in account.pending if c.why == POSITIVE_AXIS and (before is None or c.hi < before)]
     scale = (max(float(np.ptp(run.V)), 1e-12), max(float(np.ptp(run.amplitude)), 1e-12))
     base = result.name.split(".")[0]
@@ -200,7 +208,7 @@ def resweep_resonances(ctx: RunContext, run: ResonanceCurve, account: RunAccount
         made = _bridge(ctx, run, step.hi, result, c2, tag, npr=int(PERIODIC_NPR))
         if made is None or len(made[1].V) < 2:
             continue
-        rb, bridge, cb = made
+        rb, bridge, cb, ended = made
         # where the re-sweep ends: on the sweep's own path from the step on (it followed the
         # sweep, or ran out of steps on the way), or off it (the step jumped what it follows)
         end = (bridge.V[-1] / scale[0], bridge.amplitude[-1] / scale[1])
@@ -212,6 +220,8 @@ def resweep_resonances(ctx: RunContext, run: ResonanceCurve, account: RunAccount
                                     (bridge.amplitude - run.amplitude[step.lo]) / scale[1])))
         piece = slice_run(bridge, j0, len(bridge.V))
         settled = settle_run(ctx, piece, rb, cb)
+        if ended:
+            return step.lo, settled, tag, None, None      # the re-sweep got to a stop: nothing to sweep on
         try:
             r3, run3 = _sweep_on(ctx, rb, c2, f"{base}.on{attempt}_{n}")
         except (AutoError, ParseError, ValueError):
@@ -226,7 +236,8 @@ def restart_past(ctx: RunContext, run: ResonanceCurve, reversal: int, result: Ru
     mesh (`relocate.REFINE_NTST`).  Where the re-run goes on past the reversal's V (it
     does not turn there), sweep on from its last orbit: returns ("passed", bridge, its
     run name, the new sweep's AUTO result, its run) -- the bridge from the reversal's
-    last good orbit on.  Where it turns there too, returns ("turned", the folds it
+    last good orbit on; where the re-run got to a stop, the bridge settled and no sweep
+    (None, None).  Where it turns there too, returns ("turned", the folds it
     confirmed there, its run name): on the finer mesh a wrong multiplier may come right.
     None when no re-run could be made."""
     base = result.name.split(".")[0]
@@ -234,7 +245,7 @@ def restart_past(ctx: RunContext, run: ResonanceCurve, reversal: int, result: Ru
     made = _bridge(ctx, run, reversal, result, c2, tag)
     if made is None:
         return None
-    rb, bridge, _ = made
+    rb, bridge, cb, ended = made
     heading = np.sign(run.V[reversal] - run.V[reversal - 1])
     account = account_run(bridge, rates=ctx.modal_rates)
     if len(bridge.V) < 2 or not np.max(heading * (bridge.V - run.V[reversal])) > FOLD_V_TOL * abs(run.V[reversal]) \
@@ -244,6 +255,10 @@ def restart_past(ctx: RunContext, run: ResonanceCurve, reversal: int, result: Ru
     # the bridge from the reversal's last good orbit on; a sweep from its end (its last
     # label, the EP at NMX) goes on with the sweep's own steps
     j0 = int(np.argmin(np.hypot(bridge.V - run.V[reversal - 1], bridge.amplitude - run.amplitude[reversal - 1])))
+    piece = slice_run(bridge, j0, len(bridge.V))
+    if ended:
+        # the re-run got to a stop: it is the rest of the sweep, settled as such
+        return "passed", settle_run(ctx, piece, rb, cb), tag, None, None
     r3, run3 = _sweep_on(ctx, rb, c2, f"{base}.on{attempt}")
     # the bridge's own labels are the sweeps' events met again, or the reversal's
-    return "passed", slice_run(bridge, j0, len(bridge.V)).with_events([], [], []), tag, r3, run3
+    return "passed", piece.with_events([], [], []), tag, r3, run3
