@@ -175,7 +175,6 @@ class Unresolved:
                    d["source"], d["reason"], d.get("piece", 0))
 
 
-
 @dataclass(frozen=True)
 class ResonanceCurve:
     """Amplitude against crank speed along one continuation, with stability and events.
