@@ -17,6 +17,7 @@ import pytest
 from hidden_family import MATCH_TOL, THRESHOLD, compare
 
 from flexmech_auto.analysis.stability import Counts
+from flexmech_auto.catalog import model_name
 from flexmech_auto.continuation.curve import compute_curve
 
 pytestmark = pytest.mark.auto
@@ -35,6 +36,26 @@ def test_slider_crank_light_slider_flip_zone_inside_one_sweep_step_is_found(auto
     # out through -1, then back in
     assert [(e.counts_before, e.counts_after) for e in flips] == [(Counts(0, 0, 0), Counts(0, 1, 0)),
                                                                   (Counts(0, 1, 0), Counts(0, 0, 0))]
+    assert curve.unresolved == []
+
+
+# The same rig with the rod's first three modes: modes 2 and 3 (r = 4 and 9, free pairs at
+# |mu| = exp(-pi mu1) = 0.884) turn by 0.8-1.5 rad a sweep step here.  Measured 2026-12-21:
+# the flips at 0.61331 and 0.61669 (4e-5 from the 1-mode shooting values) in 9 AUTO runs;
+# the check without the modes' free turning flagged their passages instead and missed
+# the zone, in 34 runs.
+THREE_MODE_FLIP_TOL = 1e-4
+
+
+@pytest.mark.slow
+def test_slider_crank_three_modes_light_slider_flip_zone_inside_one_sweep_step_is_found(auto_install, tmp_path):
+    curve = compute_curve(model_name("slider_crank", 3), REPRODUCER, 0.1, 1.35, tmp_path, install=auto_install,
+                          progress=None)
+    flips = sorted((e for e in curve.events_of("PD") if 0.55 < e.V < 0.68), key=lambda e: e.V)
+    assert len(flips) == 2, [e.V for e in flips]
+    for e, v in zip(flips, SHOOTING_FLIPS):
+        assert abs(e.V - v) <= THREE_MODE_FLIP_TOL, (e.V, v)
+    assert [e.counts_after.n_minus - e.counts_before.n_minus for e in flips] == [1, -1]
     assert curve.unresolved == []
 
 
