@@ -50,11 +50,12 @@ CHEAP_FIXTURES = {"auto_install", "auto_install_for_demos", "exe_cache", "exampl
 # Seconds of the longest test files on one pytest-xdist worker of two (make test on a
 # clean clone, --durations=0 summed by file; 2026-12-21 21:26, 976 tests in 15 min 17 s,
 # the events family since cut to 6 curves: its figure is a guess from its 105 CPU-s
-# alone): under xdist they are handed out longest first, everything else after them in
+# alone; the modes study 95 s alone at 23:35 after the hidden-crossing check learnt the
+# modes' free turning, the hidden zones 18 s and its 3-mode reproducer's 30): under xdist they are handed out longest first, everything else after them in
 # collection order, so that the two workers finish together.  The examples come before
 # the docs build, which takes their runs.
 LONG_RUNNING = {
-    "tests/test_modes_study_slider_crank.py": 336,
+    "tests/test_modes_study_slider_crank.py": 130,
     "tests/test_examples.py": 228,
     "tests/test_events_family.py": 150,
     "tests/test_simulate_slider_crank.py": 86,
@@ -74,6 +75,7 @@ LONG_RUNNING = {
     "tests/test_mechanisms_parts.py": 23,
     "tests/test_boundaries_over_parameter.py": 23,
     "tests/test_docs.py": 23,
+    "tests/test_hidden_zones.py": 48,
 }
 
 
