@@ -5,10 +5,12 @@ bookkeeping (resonance labels of `studies.mode_resonances`, event matching of
 `studies.compare`) on synthetic input.
 
 The AUTO part runs the study once (no boundary maps, exact kinematics with 1 mode only):
-74 AUTO runs, 95 s alone on 2 cores (2026-12-21, after `analysis.hidden` learnt the modes'
-free turning; it was 109 runs, 108-141 s, the 3-mode curves 67 of them: the damped higher
-modes' pairs, all at |mu| = exp(-pi mu1) = 0.766, flagged steps where nothing crosses).
-Now the 3-mode curves take 8 (R1 = 0.04) and 30 (R1 = 0.2) runs, the 2-mode ones 4 and 22.
+74 AUTO runs, 95 s alone on 2 cores (2026-12-21 at 5566f16, after `analysis.hidden` learnt
+the modes' free turning; it was 109 runs, 108-141 s, the 3-mode curves 67 of them: the
+damped higher modes' pairs, all at |mu| = exp(-pi mu1) = 0.766, flagged steps where nothing
+crosses).  The 3-mode curves took 8 (R1 = 0.04) and 30 (R1 = 0.2) runs, the 2-mode ones 4
+and 22; since the lowest mode is judged as before (its free turning not used), the 3-mode
+R1 = 0.04 curve takes 13.
 With 1, 3 and 4 modes it was 176 runs and 617 s at load 6; 3 against 4 modes then agreed
 within 3.35e-7 (R1 = 0.04) and 1.354e-6 (R1 = 0.2) over the events all shared.
 """

@@ -55,7 +55,10 @@ r / V + delta passes 0 inside the step, turning by at most MAX_TURN, it is judge
 parabola rule on its own factor, exactly, ``(1 - rho)**2 < DEPTH rho turn**2`` (a lightly
 damped pair, rho = 0.969: every such step from 0.14 rad; the rod's higher modes at rho =
 0.766: from 1.2 rad).  A fast mode whose pair is not free (excited, or
-split on the real axis) stays in.  On the slider-crank with 3 modes (M = 2, mu1 = 0.085,
+split on the real axis) stays in.  The lowest mode is never left out: the runs' steps are
+chosen for it, and its pair is judged as before by the parabola through its samples (with
+the exact rule below, the slider-crank M = 5, mu1 = 0.05, R1 = 0.1 re-swept two passages
+of its single mode through +1 at low V, 9 AUTO runs where 7 settle it).  On the slider-crank with 3 modes (M = 2, mu1 = 0.085,
 R1 = 0.04) the free pairs of modes 2 and 3 follow 2 pi k**2 / V within 0.003 rad after
 the offset, mode 1's pair (excited) is 0.3 rad off.
 """
@@ -215,7 +218,9 @@ def _without_free(V: np.ndarray, zs: list, rates) -> tuple[list, list[_Free]]:
     """The candidates of a window's orbits less the free pairs of the modes that turn by
     more than FOLLOW_TURN in one of its steps, and those pairs (module docstring)."""
     step = float(np.max(np.abs(np.diff(1.0 / V))))
-    fast = sorted((r for r in rates if 2 * np.pi * r * step > FOLLOW_TURN), reverse=True)
+    # the lowest mode is judged as ever, by the parabola through its samples: the run's
+    # steps are chosen for it (module docstring)
+    fast = sorted((r for r in sorted(rates)[1:] if 2 * np.pi * r * step > FOLLOW_TURN), reverse=True)
     if not fast or any(z is None for z in zs):
         return zs, []
     free = []
