@@ -41,7 +41,7 @@ def merged(records: list[Unresolved]) -> list[Unresolved]:
             groups[-1].append(u)
         else:
             groups.append([u])
-    merged = {}
+    replaced: dict[int, Unresolved | None] = {}    # id of a record -> its merged record, None: dropped
     for g in groups:
         ways = {(u.counts_before, u.counts_after) for u in g}
         if len(g) < FLICKER_MIN or not any((b, a) in ways for a, b in ways):
@@ -51,15 +51,9 @@ def merged(records: list[Unresolved]) -> list[Unresolved]:
         reason = (f"{len(g)} count changes ({out} out, {len(g) - out} in) back and forth within V = "
                   f"{min(lo.V):.7g} - {max(hi.V):.7g}: the multipliers of neighbouring orbits differ there by more "
                   f"than their distance to the circle, and smaller steps do not settle them ({lo.reason})")
-        one = Unresolved(lo.kind, (min(lo.V), max(hi.V)), (lo.amplitude[int(np.argmin(lo.V))],
-                                                           hi.amplitude[int(np.argmax(hi.V))]),
-                         lo.counts_before, hi.counts_after, lo.source, reason, lo.piece)
-        merged.update({id(u): None for u in g})
-        merged[id(g[0])] = one
-    out_list = []
-    for u in records:
-        if id(u) not in merged:
-            out_list.append(u)
-        elif merged[id(u)] is not None:
-            out_list.append(merged[id(u)])
-    return out_list
+        replaced.update({id(u): None for u in g[1:]})
+        replaced[id(g[0])] = Unresolved(lo.kind, (min(lo.V), max(hi.V)),
+                                        (lo.amplitude[int(np.argmin(lo.V))], hi.amplitude[int(np.argmax(hi.V))]),
+                                        lo.counts_before, hi.counts_after, lo.source, reason, lo.piece)
+    kept = (replaced.get(id(u), u) for u in records)
+    return [u for u in kept if u is not None]

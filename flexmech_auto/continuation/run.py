@@ -118,15 +118,21 @@ def read_run(ctx: RunContext, result: RunResult, source: str | None = None) -> R
 STOP_PAD = 1e-6
 
 
+def _stops(constants: AutoConstants) -> tuple[float, float, float, float]:
+    """The run's stops: (lowest and highest UZSTOP of the continued parameter, the
+    amplitude stop (inf without one), the pad in V)."""
+    cont = constants.ICP[0]
+    lo, hi = min(constants.UZSTOP[cont]), max(constants.UZSTOP[cont])
+    amax = min((v for k, values in constants.UZSTOP.items() if k != cont for v in values), default=np.inf)
+    return lo, hi, amax, STOP_PAD * max(1.0, abs(hi))
+
+
 def within_stops(run: ResonanceCurve, constants: AutoConstants) -> ResonanceCurve:
     """The run up to its first point outside the run's stops (UZSTOP in V and the
     amplitude).  AUTO stops there only when it locates the stop: where its secant
     iterations do not converge within ITMX it notes a "possible special point" and runs
     on (seen: a four-bar sweep past V_min = 0.2 into negative speeds)."""
-    cont = constants.ICP[0]
-    lo, hi = min(constants.UZSTOP[cont]), max(constants.UZSTOP[cont])
-    amax = min((v for k, values in constants.UZSTOP.items() if k != cont for v in values), default=np.inf)
-    pad = STOP_PAD * max(1.0, abs(hi))
+    lo, hi, amax, pad = _stops(constants)
     outside = np.flatnonzero((run.V < lo - pad) | (run.V > hi + pad) | (run.amplitude > amax * (1 + STOP_PAD)))
     return run if len(outside) == 0 else slice_run(run, 0, int(outside[0]))
 
@@ -140,10 +146,7 @@ def reached_stop(run: ResonanceCurve, constants: AutoConstants) -> bool:
         return False
     if len(within_stops(run, constants).V) < len(run.V):
         return True
-    cont = constants.ICP[0]
-    lo, hi = min(constants.UZSTOP[cont]), max(constants.UZSTOP[cont])
-    amax = min((v for k, values in constants.UZSTOP.items() if k != cont for v in values), default=np.inf)
-    pad = STOP_PAD * max(1.0, abs(hi))
+    lo, hi, amax, pad = _stops(constants)
     V, amp = float(run.V[-1]), float(run.amplitude[-1])
     return bool(V <= lo + pad or V >= hi - pad or amp >= amax * (1 - STOP_PAD))
 
